@@ -1,0 +1,6 @@
+# Benchmarks measure speed and memory; they never gate CI. Figures are recorded in bench/README.md.
+foreach(module scene views render)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+    add_subdirectory(${module})
+  endif()
+endforeach()

@@ -1,0 +1,1 @@
+// Translation unit that carries the torch precompiled header (see GenziModule.cmake).

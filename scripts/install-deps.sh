@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# Installs every Debian package genzi needs to build, test and benchmark.
+# libopenblas0-openmp is listed on purpose: without it libtorch falls back to the
+# single-threaded reference BLAS (about 30x slower matmuls on our machines).
+set -euo pipefail
+
+packages=(
+  build-essential cmake ninja-build pkg-config git lld
+  libtorch-dev python3-torch libopenblas0-openmp
+  libembree-dev libassimp-dev libopencv-dev
+  nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev libeigen3-dev
+  libtbb-dev libzip-dev zlib1g-dev libyaml-cpp-dev
+  libgtest-dev libgmock-dev googletest libbenchmark-dev
+  clang libclang-rt-14-dev
+  python3-venv python3-numpy python3-pip
+)
+
+sudo_cmd=()
+if [ "$(id -u)" -ne 0 ]; then sudo_cmd=(sudo); fi
+
+lock_opts=(-o DPkg::Lock::Timeout=600)
+for attempt in 1 2 3; do
+  if "${sudo_cmd[@]}" apt-get "${lock_opts[@]}" update; then break; fi
+  echo "apt-get update failed (attempt $attempt), retrying in 20 s" >&2
+  sleep 20
+done
+DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get "${lock_opts[@]}" install -y --no-install-recommends "${packages[@]}"

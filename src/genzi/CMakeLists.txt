@@ -1,0 +1,6 @@
+# Modules in dependency order (each may use only those above it).
+foreach(module core geometry scene views render)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+    add_subdirectory(${module})
+  endif()
+endforeach()
