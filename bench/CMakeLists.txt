@@ -1,5 +1,5 @@
 # Benchmarks measure speed and memory; they never gate CI. Figures are recorded in bench/README.md.
-foreach(module scene views render)
+foreach(module scene views render body)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()
