@@ -17,6 +17,7 @@ views:
   min_elevation_deg: 0.0       # reference: directions strictly between these elevations above the horizon
   max_elevation_deg: 30.0      # reference
   min_ratio: 0.4               # reference: visibility ratio a kept view must exceed
+  require_point_visible: true # genzi: a kept view must also see the point itself (the reference ranks by the patch ratio only)
   min_views: 1                 # fail when fewer views than this see the point
   znear: 0.1                   # reference
   zfar: 20.0                   # reference
@@ -39,4 +40,5 @@ render:
 sdf:
   box_size: [4.0, 4.0, 3.0]    # local box around the point (m), big enough for a person lying down
   voxel_size: 0.02             # m
-  sign: winding                # winding (generalised winding number) | rays (ray-parity voting)
+  sign: rays                   # rays (per-piece ray-parity voting, see scene/inside_test.h) | none (unsigned distance)
+  sign_reach: 1.0              # m: how far the inside vote looks along each axis

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <exception>
 
+#include "commands.h"
 #include "genzi/core/error.h"
 #include "genzi/core/log.h"
 #include "genzi/core/runtime.h"
@@ -14,6 +15,10 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   std::string log_level = "info";
   app.add_option("--log-level", log_level, "debug | info | warn | error");
+  add_scene_command(app);
+  add_views_command(app);
+  add_sdf_command(app);
+  add_body_command(app);
   app.parse_complete_callback([&] { genzi::log::set_level(genzi::log::parse_level(log_level)); });
   try {
     app.parse(argc, argv);

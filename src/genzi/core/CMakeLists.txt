@@ -8,8 +8,9 @@ genzi_module(core
   SOURCES
     error.cpp log.cpp progress.cpp atomic_file.cpp config.cpp
     ${CMAKE_CURRENT_BINARY_DIR}/default_config.cpp
+    mapped_file.cpp ndarray.cpp npy.cpp npz.cpp safetensors.cpp image.cpp
   TORCH_SOURCES
-    runtime.cpp
+    runtime.cpp tensor_io.cpp
   DEPS
     Eigen3::Eigen nlohmann_json::nlohmann_json yaml-cpp spdlog::spdlog fmt::fmt
     opencv_core opencv_imgproc opencv_imgcodecs PkgConfig::LIBZIP TBB::tbb Threads::Threads

@@ -71,6 +71,9 @@ void check_kind(const YAML::Node& current, const YAML::Node& value, const std::s
 void merge_node(YAML::Node target, const YAML::Node& source, const std::string& prefix, const std::string& origin) {
   if (!source.IsMap()) throw Error("config must be a mapping of sections", {.file = origin, .field = prefix});
   for (const auto& entry : source) {
+    if (!entry.first.IsScalar()) {
+      throw Error("config keys must be plain names", {.file = origin, .field = prefix, .value = describe(entry.first)});
+    }
     const std::string name = entry.first.as<std::string>();
     const std::string key = prefix.empty() ? name : prefix + "." + name;
     if (!target[name]) throw Error("unknown config key", {.file = origin, .field = key, .expected = "a key that configs/default.yaml declares"});

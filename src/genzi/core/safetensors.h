@@ -13,9 +13,11 @@
 
 namespace genzi {
 
+class MappedFile;
+
 struct SafetensorsEntry {
   std::string name;
-  DType dtype;
+  DType dtype = DType::f32;
   std::vector<std::int64_t> shape;
   std::uint64_t begin = 0;  // byte offsets relative to the data buffer
   std::uint64_t end = 0;
@@ -28,10 +30,13 @@ struct SafetensorsHeader {
 };
 
 // Validates the whole layout: length, JSON, dtypes, shapes vs. byte ranges, no overlaps or holes,
-// coverage of the data buffer. Throws genzi::Error naming `origin` and the offending entry.
+// coverage of the data buffer, unique names. Throws genzi::Error naming `origin` and the offending entry
+// (field "<tensor>.dtype", "<tensor>.shape", "<tensor>.data_offsets", "header length", "header", ...).
+// Known dtypes genzi has no type for (C64, F8_*, F4, F6_*) are rejected as unsupported.
 SafetensorsHeader parse_safetensors_header(std::span<const std::uint8_t> file_bytes, const std::string& origin);
 
-// A memory-mapped safetensors file. Tensor bytes are views into the mapping.
+// A memory-mapped safetensors file. Tensor bytes are views into the mapping (possibly unaligned: copy them
+// out with memcpy rather than reinterpreting them in place).
 class SafetensorsFile {
  public:
   explicit SafetensorsFile(const std::filesystem::path& path);
@@ -46,12 +51,13 @@ class SafetensorsFile {
 
  private:
   std::filesystem::path path_;
-  const std::uint8_t* data_ = nullptr;
-  std::size_t size_ = 0;
+  std::unique_ptr<MappedFile> mapping_;
   SafetensorsHeader header_;
+  std::map<std::string, std::size_t> index_;  // name -> position in header_.entries
 };
 
-// Writes tensors (raw little-endian C-order bytes, as NdArray holds them) atomically, header padded to 8.
+// Writes tensors (raw little-endian C-order bytes, as NdArray holds them) atomically, header padded to 8,
+// tensors laid out by descending dtype size then name (as the reference writer does).
 void write_safetensors(const std::filesystem::path& path, const std::map<std::string, NdArray>& tensors,
                        const std::map<std::string, std::string>& metadata = {});
 

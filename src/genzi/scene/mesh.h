@@ -18,6 +18,7 @@ struct Material {
   bool double_sided = true;
 };
 
+// Sampled with repeat wrapping (glTF's default); import does not record per-texture wrap modes.
 struct Texture {
   std::string name;  // file name or "*N" for embedded textures
   Image8 image;      // sRGB-encoded RGBA, as stored in the file

@@ -1,0 +1,10 @@
+#pragma once
+// One registration function per subcommand (each in its cmd_*.cpp); main.cpp calls them all.
+namespace CLI {
+class App;
+}
+
+void add_scene_command(CLI::App& app);  // genzi scene info
+void add_views_command(CLI::App& app);  // genzi views
+void add_body_command(CLI::App& app);   // genzi body info | pose | standin
+void add_sdf_command(CLI::App& app);    // genzi sdf

@@ -1,0 +1,53 @@
+// RayIndex and SDF build on a 1 M-triangle furnished room: the default 4 x 4 x 3 m box at 2 cm (201 x 201 x 151
+// nodes). Peak RSS (getrusage) is reported as a counter; it is the process peak, so run one benchmark per process
+// (--benchmark_filter) for a clean figure.
+#include <benchmark/benchmark.h>
+#include <sys/resource.h>
+
+#include "genzi/core/log.h"
+#include "genzi/scene/ray_index.h"
+#include "genzi/scene/sdf_build.h"
+#include "procedural_scene.h"
+
+namespace {
+
+using genzi::scene::RayIndex;
+
+const genzi::scene::TriangleMesh& room() {
+  static const genzi::scene::TriangleMesh mesh = genzi::bench::make_furnished_room(1'000'000);
+  return mesh;
+}
+
+double peak_rss_mib() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<double>(usage.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
+}
+
+void BM_RayIndexBuild(benchmark::State& state) {
+  const auto& mesh = room();
+  for (auto _ : state) {
+    RayIndex index(mesh);
+    benchmark::DoNotOptimize(index);
+  }
+  state.counters["triangles"] = static_cast<double>(mesh.num_faces());
+  state.counters["peak_rss_MiB"] = peak_rss_mib();
+}
+BENCHMARK(BM_RayIndexBuild)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+void BM_SdfBuild(benchmark::State& state) {
+  genzi::log::set_level(genzi::log::Level::debug);  // phase timings
+  const auto& mesh = room();
+  const RayIndex index(mesh);
+  const auto sign = state.range(0) ? genzi::scene::SignMethod::rays : genzi::scene::SignMethod::none;
+  for (auto _ : state) {
+    const auto grid = genzi::scene::build_sdf(index, {4.0, 3.0, 1.5}, {4.0, 4.0, 3.0}, 0.02, sign);
+    benchmark::DoNotOptimize(grid.values.data());
+    state.counters["voxels"] = static_cast<double>(grid.num_voxels());
+  }
+  state.counters["triangles"] = static_cast<double>(mesh.num_faces());
+  state.counters["peak_rss_MiB"] = peak_rss_mib();
+}
+BENCHMARK(BM_SdfBuild)->Arg(1)->Arg(0)->ArgName("signed")->Unit(benchmark::kMillisecond)->Iterations(1);
+
+}  // namespace

@@ -1,0 +1,86 @@
+#include "genzi/body/lbs.h"
+
+#include <torch/torch.h>
+
+#include <algorithm>
+
+#include "genzi/core/error.h"
+
+namespace genzi::body {
+
+at::Tensor blend_shapes(const at::Tensor& coeffs, const at::Tensor& dirs) {
+  return at::einsum("bl,mkl->bmk", {coeffs, dirs});
+}
+
+at::Tensor vertices_to_joints(const at::Tensor& regressor, const at::Tensor& vertices) {
+  return at::einsum("bik,ji->bjk", {vertices, regressor});
+}
+
+RigidTransforms batch_rigid_transform(const at::Tensor& rot_mats, const at::Tensor& joints,
+                                      const std::vector<int64_t>& parents) {
+  const int64_t num_joints = joints.size(1);
+  require(static_cast<int64_t>(parents.size()) == num_joints && rot_mats.size(1) == num_joints,
+          "batch_rigid_transform: joints, rotations and parents disagree",
+          {.value = std::to_string(parents.size()) + " parents", .expected = std::to_string(num_joints)});
+  const at::Tensor column = joints.unsqueeze(-1);  // (B, J, 3, 1)
+  const std::vector<int64_t> tail(parents.begin() + 1, parents.end());
+  const at::Tensor parent_index = torch::tensor(tail, at::TensorOptions().dtype(at::kLong)).to(joints.device());
+  const at::Tensor relative_joints =
+      at::cat({column.narrow(1, 0, 1), column.narrow(1, 1, num_joints - 1) - column.index_select(1, parent_index)}, 1);
+
+  // [R | t] with the bottom row (0, 0, 0, 1).
+  const at::Tensor local = at::cat({at::constant_pad_nd(rot_mats.reshape({-1, 3, 3}), {0, 0, 0, 1}, 0),
+                                    at::constant_pad_nd(relative_joints.reshape({-1, 3, 1}), {0, 0, 0, 1}, 1)},
+                                   2)
+                               .reshape({-1, num_joints, 4, 4});
+  std::vector<at::Tensor> chain;
+  chain.reserve(num_joints);
+  chain.push_back(local.select(1, 0));
+  for (int64_t j = 1; j < num_joints; ++j) chain.push_back(at::matmul(chain[parents[j]], local.select(1, j)));
+  const at::Tensor world = at::stack(chain, 1);  // (B, J, 4, 4)
+
+  RigidTransforms out;
+  out.posed_joints = world.narrow(2, 0, 3).select(3, 3);
+  // Subtract G_j [J_j; 0] from the translation so the transform applies to rest-pose coordinates.
+  const at::Tensor rest_homogeneous = at::constant_pad_nd(column, {0, 0, 0, 1}, 0);  // (B, J, 4, 1)
+  out.relative = world - at::constant_pad_nd(at::matmul(world, rest_homogeneous), {3, 0, 0, 0, 0, 0, 0, 0}, 0);
+  return out;
+}
+
+LbsResult lbs(const at::Tensor& shape_coeffs, const at::Tensor& rot_mats, const at::Tensor& v_template,
+              const at::Tensor& shape_dirs, const at::Tensor& posedirs, const at::Tensor& regressor,
+              const std::vector<int64_t>& parents, const at::Tensor& weights) {
+  const int64_t batch = std::max(shape_coeffs.size(0), rot_mats.size(0));
+  const int64_t num_joints = regressor.size(0);
+
+  // 1. Shape blend and the rest joints it implies.
+  const at::Tensor v_shaped = v_template + blend_shapes(shape_coeffs, shape_dirs);
+  const at::Tensor rest_joints = vertices_to_joints(regressor, v_shaped);
+
+  // 2. Pose correctives, linear in the entries of R_j - I of every non-root joint.
+  const at::Tensor identity = at::eye(3, v_template.options());
+  const at::Tensor pose_feature = (rot_mats.narrow(1, 1, num_joints - 1) - identity).reshape({batch, -1});
+  const at::Tensor v_posed = at::matmul(pose_feature, posedirs).view({batch, -1, 3}) + v_shaped;
+
+  // 3. Kinematic chain.
+  RigidTransforms rigid = batch_rigid_transform(rot_mats, rest_joints, parents);
+
+  // 4. Skinning: blend the 4x4 transforms per vertex, apply them to the corrected rest vertex.
+  const at::Tensor blend = weights.unsqueeze(0).expand({batch, -1, -1});
+  const at::Tensor per_vertex = at::matmul(blend, rigid.relative.view({batch, num_joints, 16})).view({batch, -1, 4, 4});
+  const at::Tensor ones = at::ones({batch, v_posed.size(1), 1}, v_posed.options());
+  const at::Tensor homogeneous = at::cat({v_posed, ones}, 2).unsqueeze(-1);
+  const at::Tensor posed = at::matmul(per_vertex, homogeneous);
+
+  return {.vertices = posed.narrow(2, 0, 3).select(3, 0), .joints = rigid.posed_joints, .rest_joints = rest_joints};
+}
+
+at::Tensor vertices_to_landmarks(const at::Tensor& vertices, const at::Tensor& faces, const at::Tensor& face_idx,
+                                 const at::Tensor& bary) {
+  const int64_t batch = vertices.size(0);
+  const at::Tensor corners = faces.index_select(0, face_idx.reshape({-1})).reshape({-1});  // (L*3)
+  const at::Tensor corner_points = vertices.index_select(1, corners).view({batch, -1, 3, 3});  // (B, L, 3, 3)
+  return at::einsum("blfi,lf->bli", {corner_points, bary});
+}
+
+}  // namespace genzi::body

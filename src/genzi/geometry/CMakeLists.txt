@@ -1,0 +1,6 @@
+genzi_module(geometry
+  SOURCES
+    camera.cpp
+  DEPS
+    genzi_core Eigen3::Eigen
+)

@@ -1,0 +1,90 @@
+#include "genzi/scene/sdf_torch.h"
+
+#include <ATen/ATen.h>
+
+#include <string>
+
+#include "genzi/core/error.h"
+
+namespace genzi::scene {
+namespace {
+
+std::string shape_text(const at::Tensor& t) {
+  std::string out = "[";
+  for (std::int64_t d = 0; d < t.dim(); ++d) {
+    if (d) out += ", ";
+    out += std::to_string(t.size(d));
+  }
+  out += "]";
+  return out;
+}
+
+}  // namespace
+
+SdfTensor::SdfTensor(const SdfGrid& grid, c10::Device device) {
+  validate(grid, "SDF grid");
+  dims_ = {grid.dim_x, grid.dim_y, grid.dim_z};
+  const auto cpu_float = at::TensorOptions().dtype(at::kFloat);
+  values_ = at::from_blob(const_cast<float*>(grid.values.data()), {dims_[0], dims_[1], dims_[2]}, cpu_float)
+                .to(device, /*non_blocking=*/false, /*copy=*/true);
+  // The CPU sampler rounds min and max to float first and subtracts in float: the same here.
+  const float min[3] = {static_cast<float>(grid.min.x()), static_cast<float>(grid.min.y()),
+                        static_cast<float>(grid.min.z())};
+  const float max[3] = {static_cast<float>(grid.max.x()), static_cast<float>(grid.max.y()),
+                        static_cast<float>(grid.max.z())};
+  const float last[3] = {static_cast<float>(dims_[0] - 1), static_cast<float>(dims_[1] - 1),
+                         static_cast<float>(dims_[2] - 1)};
+  min_ = at::from_blob(const_cast<float*>(min), {3}, cpu_float).to(device, false, true);
+  const at::Tensor max_t = at::from_blob(const_cast<float*>(max), {3}, cpu_float).to(device, false, true);
+  extent_ = max_t - min_;
+  last_ = at::from_blob(const_cast<float*>(last), {3}, cpu_float).to(device, false, true);
+}
+
+c10::Device SdfTensor::device() const { return values_.device(); }
+
+at::Tensor SdfTensor::sample(const at::Tensor& points) const {
+  if (!points.defined() || (points.dim() != 2 && points.dim() != 3) || points.size(-1) != 3) {
+    throw Error("SDF sample points must be [N, 3] or [B, N, 3]",
+                {.field = "points", .value = points.defined() ? shape_text(points) : "undefined",
+                 .expected = "[N, 3] or [B, N, 3]"});
+  }
+  if (!points.is_floating_point()) {
+    throw Error("SDF sample points must be floating point",
+                {.field = "points", .value = std::string(c10::toString(points.scalar_type())), .expected = "float"});
+  }
+  if (points.device() != values_.device()) {
+    throw Error("SDF sample points are on another device than the SDF",
+                {.field = "points", .value = points.device().str(), .expected = values_.device().str()});
+  }
+  const at::Tensor p = points.to(at::kFloat).reshape({-1, 3});  // [M, 3]
+  const at::Tensor u = (p - min_) / extent_ * last_;             // [M, 3] continuous node coordinates
+  // Border padding; clamp passes the gradient where min <= u <= max and blocks it outside, like the CPU sampler.
+  const at::Tensor clamped = at::clamp(u, at::zeros_like(last_), last_);
+  // [M, 3] lower node; a NaN coordinate reads cell 0 (its value comes out NaN) rather than an invalid index.
+  const at::Tensor cell = at::nan_to_num(at::minimum(at::floor(clamped.detach()), last_ - 1), 0.0);
+  const at::Tensor f = clamped - cell;                                          // [M, 3] in [0, 1]
+  const at::Tensor index = cell.to(at::kLong);
+  const at::Tensor base = index.select(1, 0) * (dims_[1] * dims_[2]) + index.select(1, 1) * dims_[2] +
+                          index.select(1, 2);  // [M]
+  const at::Tensor flat = values_.reshape({-1});
+  const at::Tensor fx = f.select(1, 0), fy = f.select(1, 1), fz = f.select(1, 2);
+  const at::Tensor wx[2] = {1 - fx, fx}, wy[2] = {1 - fy, fy}, wz[2] = {1 - fz, fz};
+  at::Tensor out;
+  for (int dx = 0; dx < 2; ++dx) {
+    for (int dy = 0; dy < 2; ++dy) {
+      for (int dz = 0; dz < 2; ++dz) {
+        const at::Tensor corner = at::take(flat, base + (dx * dims_[1] * dims_[2] + dy * dims_[2] + dz));
+        const at::Tensor term = wx[dx] * wy[dy] * wz[dz] * corner;
+        out = out.defined() ? out + term : term;
+      }
+    }
+  }
+  std::vector<std::int64_t> shape(points.sizes().begin(), points.sizes().end() - 1);
+  return out.reshape(shape);
+}
+
+at::Tensor sample_sdf(const SdfGrid& grid, const at::Tensor& points) {
+  return SdfTensor(grid, points.device()).sample(points);
+}
+
+}  // namespace genzi::scene

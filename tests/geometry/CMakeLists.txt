@@ -1,0 +1,4 @@
+genzi_test(geometry
+  SOURCES
+    camera_test.cpp
+)

@@ -1,0 +1,145 @@
+#include "procedural_scene.h"
+
+#include <cmath>
+#include <numbers>
+
+namespace genzi::test {
+
+int SceneBuilder::material(const Eigen::Vector3f& color, int texture) {
+  scene::Material m;
+  m.name = "material" + std::to_string(materials_.size());
+  m.base_color = {color.x(), color.y(), color.z(), 1.f};
+  m.base_color_texture = texture;
+  materials_.push_back(m);
+  return int(materials_.size()) - 1;
+}
+
+int SceneBuilder::texture(Image8 image, const std::string& name) {
+  textures_.push_back({name, std::move(image)});
+  return int(textures_.size()) - 1;
+}
+
+std::uint32_t SceneBuilder::vertex(const Eigen::Vector3f& p, const Eigen::Vector2f& uv) {
+  mesh_.positions.push_back(p);
+  mesh_.uvs.push_back(uv);
+  return std::uint32_t(mesh_.positions.size() - 1);
+}
+
+void SceneBuilder::face(std::uint32_t a, std::uint32_t b, std::uint32_t c, int material) {
+  mesh_.faces.push_back({a, b, c});
+  mesh_.face_material.push_back(material);
+}
+
+void SceneBuilder::triangle(const Eigen::Vector3f& a, const Eigen::Vector3f& b, const Eigen::Vector3f& c, int material) {
+  face(vertex(a), vertex(b), vertex(c), material);
+}
+
+void SceneBuilder::quad(const Eigen::Vector3f& a, const Eigen::Vector3f& b, const Eigen::Vector3f& c,
+                        const Eigen::Vector3f& d, int material, const Eigen::Vector2f* uvs) {
+  const Eigen::Vector2f zero = Eigen::Vector2f::Zero();
+  const std::uint32_t ia = vertex(a, uvs ? uvs[0] : zero), ib = vertex(b, uvs ? uvs[1] : zero);
+  const std::uint32_t ic = vertex(c, uvs ? uvs[2] : zero), id = vertex(d, uvs ? uvs[3] : zero);
+  face(ia, ib, ic, material);
+  face(ia, ic, id, material);
+}
+
+void SceneBuilder::box(const Eigen::Vector3f& lo, const Eigen::Vector3f& hi, int material) {
+  auto p = [&](int x, int y, int z) { return Eigen::Vector3f(x ? hi.x() : lo.x(), y ? hi.y() : lo.y(), z ? hi.z() : lo.z()); };
+  quad(p(0, 0, 0), p(0, 1, 0), p(1, 1, 0), p(1, 0, 0), material);  // -z
+  quad(p(0, 0, 1), p(1, 0, 1), p(1, 1, 1), p(0, 1, 1), material);  // +z
+  quad(p(0, 0, 0), p(1, 0, 0), p(1, 0, 1), p(0, 0, 1), material);  // -y
+  quad(p(0, 1, 0), p(0, 1, 1), p(1, 1, 1), p(1, 1, 0), material);  // +y
+  quad(p(0, 0, 0), p(0, 0, 1), p(0, 1, 1), p(0, 1, 0), material);  // -x
+  quad(p(1, 0, 0), p(1, 1, 0), p(1, 1, 1), p(1, 0, 1), material);  // +x
+}
+
+void SceneBuilder::sphere(const Eigen::Vector3f& center, float radius, int rings, int segments, int material) {
+  const std::uint32_t first = std::uint32_t(mesh_.positions.size());
+  for (int r = 0; r <= rings; ++r) {
+    const float theta = float(std::numbers::pi) * float(r) / float(rings);
+    for (int s = 0; s < segments; ++s) {
+      const float phi = 2.f * float(std::numbers::pi) * float(s) / float(segments);
+      vertex(center + radius * Eigen::Vector3f(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta)));
+    }
+  }
+  auto at = [&](int r, int s) { return first + std::uint32_t(r * segments + (s % segments)); };
+  for (int r = 0; r < rings; ++r) {
+    for (int s = 0; s < segments; ++s) {
+      if (r > 0) face(at(r, s), at(r + 1, s), at(r, s + 1), material);
+      if (r + 1 < rings) face(at(r, s + 1), at(r + 1, s), at(r + 1, s + 1), material);
+    }
+  }
+}
+
+void SceneBuilder::room(const Eigen::Vector3f& lo, const Eigen::Vector3f& hi, int floor_material, int wall_material) {
+  auto p = [&](int x, int y, int z) { return Eigen::Vector3f(x ? hi.x() : lo.x(), y ? hi.y() : lo.y(), z ? hi.z() : lo.z()); };
+  quad(p(0, 0, 0), p(1, 0, 0), p(1, 1, 0), p(0, 1, 0), floor_material);  // floor, facing +z
+  quad(p(0, 0, 1), p(0, 1, 1), p(1, 1, 1), p(1, 0, 1), wall_material);   // ceiling, facing -z
+  quad(p(0, 0, 0), p(0, 0, 1), p(1, 0, 1), p(1, 0, 0), wall_material);   // y = lo, facing +y
+  quad(p(0, 1, 0), p(1, 1, 0), p(1, 1, 1), p(0, 1, 1), wall_material);   // y = hi, facing -y
+  quad(p(0, 0, 0), p(0, 1, 0), p(0, 1, 1), p(0, 0, 1), wall_material);   // x = lo, facing +x
+  quad(p(1, 0, 0), p(1, 0, 1), p(1, 1, 1), p(1, 1, 0), wall_material);   // x = hi, facing -x
+}
+
+scene::Scene SceneBuilder::build(const std::string& name) const {
+  scene::Scene s;
+  s.source_path = name;
+  s.format = "procedural";
+  s.mesh = mesh_;
+  s.materials = materials_;
+  s.textures = textures_;
+  s.world_bounds = scene::bounds(s.mesh);
+  s.file_bounds = s.world_bounds;
+  s.normalization.unit = "m";
+  s.normalization.unit_reason = "procedural";
+  s.normalization.up = 'z';
+  s.normalization.up_reason = "procedural";
+  return s;
+}
+
+namespace {
+
+void furnish(SceneBuilder& b) {
+  const int floor = b.material({0.6f, 0.5f, 0.4f});
+  const int walls = b.material({0.8f, 0.8f, 0.75f});
+  const int wood = b.material({0.5f, 0.3f, 0.15f});
+  const int fabric = b.material({0.2f, 0.3f, 0.6f});
+  b.room({-3.f, -2.5f, 0.f}, {3.f, 2.5f, 3.f}, floor, walls);
+  b.box({-1.0f, 0.3f, 0.70f}, {0.4f, 1.1f, 0.75f}, wood);  // table top
+  for (const float x : {-0.95f, 0.30f}) {
+    for (const float y : {0.35f, 1.0f}) b.box({x, y, 0.f}, {x + 0.05f, y + 0.05f, 0.70f}, wood);
+  }
+  b.box({0.8f, -1.0f, 0.f}, {1.2f, -0.6f, 0.45f}, fabric);  // stool
+  b.box({-2.9f, -2.0f, 0.f}, {-2.5f, 0.5f, 1.8f}, wood);    // shelf against the x = -3 wall
+}
+
+}  // namespace
+
+scene::Scene make_room() {
+  SceneBuilder b;
+  furnish(b);
+  return b.build("procedural room");
+}
+
+scene::Scene make_dense_room(std::size_t triangles) {
+  SceneBuilder b;
+  furnish(b);
+  const int paint = b.material({0.7f, 0.2f, 0.2f});
+  // A grid of spheres over the floor, each 2 * 128 * 64 = 16 k triangles, kept clear of the stool so its seat
+  // stays a free interaction point.
+  constexpr int rings = 64, segments = 128;
+  const std::size_t per_sphere = std::size_t(2 * rings - 2) * segments;
+  const std::size_t count = (triangles > b.num_faces() ? triangles - b.num_faces() : 0) / per_sphere;
+  const int side = int(std::ceil(std::sqrt(double(count)))) + 1;
+  std::size_t placed = 0;
+  for (int k = 0; k < side * side && placed < count; ++k) {
+    const float x = -2.6f + 5.2f * (float(k % side) + 0.5f) / float(side);
+    const float y = -2.2f + 4.4f * (float(k / side) + 0.5f) / float(side);
+    if (Eigen::Vector2f(x - float(room_stool_seat.x()), y - float(room_stool_seat.y())).norm() < 0.5f) continue;
+    b.sphere({x, y, 0.3f + 0.2f * float(k % 3)}, 0.18f, rings, segments, paint);
+    ++placed;
+  }
+  return b.build("procedural dense room");
+}
+
+}  // namespace genzi::test
