@@ -2,7 +2,8 @@
 // <= 3 s on 2 cores), plus one view of the shared FZK house when it is present. Peak memory is reported as
 // max_rss_mb (the whole process, including the scene and its BVH).
 #include <benchmark/benchmark.h>
-#include <sys/resource.h>
+
+#include "process_usage.h"
 
 #include <cmath>
 
@@ -15,19 +16,6 @@
 namespace {
 
 using namespace genzi;
-
-double max_rss_mb() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return double(usage.ru_maxrss) / 1024.0;
-}
-
-// CPU seconds of every thread of the process: on a shared machine, cpu_s / cores estimates the dedicated wall time.
-double process_cpu_s() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return double(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) + 1e-6 * double(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
-}
 
 // 16 cameras around the room's centre, 2 m away in the 0..30 degree elevation band, as views::select places them.
 std::vector<geometry::Camera> sixteen_views(const Eigen::Vector3d& target) {
@@ -51,7 +39,7 @@ void BM_Render16Views1MTriangles(benchmark::State& state) {
   }
   const auto cameras = sixteen_views({0.0, 0.0, 0.6});
   std::size_t covered = 0;
-  const double cpu_start = process_cpu_s();
+  const double cpu_start = bench::process_cpu_seconds();
   for (auto _ : state) {
     for (const auto& camera : cameras) {
       const render::RenderOutput out = renderer.render(camera, settings);
@@ -59,11 +47,11 @@ void BM_Render16Views1MTriangles(benchmark::State& state) {
       benchmark::DoNotOptimize(out.rgb.data.data());
     }
   }
-  state.counters["cpu_s_all_threads"] = (process_cpu_s() - cpu_start) / double(state.iterations());
+  state.counters["cpu_s_all_threads"] = (bench::process_cpu_seconds() - cpu_start) / double(state.iterations());
   state.counters["triangles"] = double(room.mesh.num_faces());
   state.counters["Mrays_per_s"] = benchmark::Counter(16.0 * 512 * 512 * settings.samples_per_pixel * 1e-6,
                                                      benchmark::Counter::kIsIterationInvariantRate);
-  state.counters["max_rss_mb"] = max_rss_mb();
+  state.counters["max_rss_mb"] = bench::peak_rss_mib();
   benchmark::DoNotOptimize(covered);
 }
 BENCHMARK(BM_Render16Views1MTriangles)->Args({4, 0})->Args({1, 0})->Args({4, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
@@ -74,7 +62,7 @@ void BM_BuildRayIndex1MTriangles(benchmark::State& state) {
     const scene::RayIndex index(room.mesh);
     benchmark::DoNotOptimize(&index);
   }
-  state.counters["max_rss_mb"] = max_rss_mb();
+  state.counters["max_rss_mb"] = bench::peak_rss_mib();
 }
 BENCHMARK(BM_BuildRayIndex1MTriangles)->Unit(benchmark::kMillisecond)->UseRealTime();
 

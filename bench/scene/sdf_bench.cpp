@@ -2,7 +2,8 @@
 // nodes). Peak RSS (getrusage) is reported as a counter; it is the process peak, so run one benchmark per process
 // (--benchmark_filter) for a clean figure.
 #include <benchmark/benchmark.h>
-#include <sys/resource.h>
+
+#include "process_usage.h"
 
 #include "genzi/core/log.h"
 #include "genzi/scene/ray_index.h"
@@ -18,12 +19,6 @@ const genzi::scene::TriangleMesh& room() {
   return mesh;
 }
 
-double peak_rss_mib() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return static_cast<double>(usage.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
-}
-
 void BM_RayIndexBuild(benchmark::State& state) {
   const auto& mesh = room();
   for (auto _ : state) {
@@ -31,7 +26,7 @@ void BM_RayIndexBuild(benchmark::State& state) {
     benchmark::DoNotOptimize(index);
   }
   state.counters["triangles"] = static_cast<double>(mesh.num_faces());
-  state.counters["peak_rss_MiB"] = peak_rss_mib();
+  state.counters["peak_rss_MiB"] = genzi::bench::peak_rss_mib();
 }
 BENCHMARK(BM_RayIndexBuild)->Unit(benchmark::kMillisecond)->Iterations(3);
 
@@ -46,7 +41,7 @@ void BM_SdfBuild(benchmark::State& state) {
     state.counters["voxels"] = static_cast<double>(grid.num_voxels());
   }
   state.counters["triangles"] = static_cast<double>(mesh.num_faces());
-  state.counters["peak_rss_MiB"] = peak_rss_mib();
+  state.counters["peak_rss_MiB"] = genzi::bench::peak_rss_mib();
 }
 BENCHMARK(BM_SdfBuild)->Arg(1)->Arg(0)->ArgName("signed")->Unit(benchmark::kMillisecond)->Iterations(1);
 

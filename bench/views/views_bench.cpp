@@ -1,7 +1,8 @@
 // View selection speed: the local patch and the ranking of ~63 candidates, on the procedural room (a few
 // thousand triangles, big faces subdivided by the patch) and on a ~1 M-triangle version of it.
 #include <benchmark/benchmark.h>
-#include <sys/resource.h>
+
+#include "process_usage.h"
 
 #include "genzi/core/runtime.h"
 #include "genzi/scene/local_patch.h"
@@ -12,12 +13,6 @@
 namespace {
 
 using namespace genzi;
-
-double max_rss_mb() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return double(usage.ru_maxrss) / 1024.0;
-}
 
 const scene::Scene& scene_with(std::size_t triangles) {
   static const scene::Scene small = test::make_room();
@@ -33,7 +28,7 @@ void BM_SelectViews(benchmark::State& state) {
   for (auto _ : state) kept += views::select_views(room, index, test::room_stool_seat, options).views.size();
   state.counters["triangles"] = double(room.mesh.num_faces());
   state.counters["views"] = double(kept) / double(state.iterations());
-  state.counters["max_rss_mb"] = max_rss_mb();
+  state.counters["max_rss_mb"] = bench::peak_rss_mib();
 }
 BENCHMARK(BM_SelectViews)->Arg(0)->Arg(1'000'000)->Unit(benchmark::kMillisecond)->UseRealTime();
 

@@ -5,6 +5,8 @@
 #include "genzi/body/vposer.h"
 
 #include <gtest/gtest.h>
+
+#include "test_errors.h"
 #include <torch/torch.h>
 
 #include <fstream>
@@ -25,14 +27,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "no error";
-}
+using genzi::test::error_of;
 
 at::Tensor member(const NpzArchive& archive, const std::string& key) {
   const auto it = archive.find(key);

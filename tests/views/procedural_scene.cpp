@@ -90,8 +90,9 @@ scene::Scene SceneBuilder::build(const std::string& name) const {
   s.textures = textures_;
   s.world_bounds = scene::bounds(s.mesh);
   s.file_bounds = s.world_bounds;
-  s.normalization.unit = "m";
-  s.normalization.unit_reason = "procedural";
+  // Moved-in strings: assigning the literals trips GCC 12's false -Wrestrict (bug 105329).
+  s.normalization.unit = std::string("m");
+  s.normalization.unit_reason = std::string("procedural");
   s.normalization.up = 'z';
   s.normalization.up_reason = "procedural";
   return s;

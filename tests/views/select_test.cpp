@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "test_errors.h"
+
 #include <cmath>
 
 #include "genzi/core/error.h"
@@ -71,7 +73,7 @@ TEST(SelectViews, ProceduralRoomStoolSeat) {
 
 TEST(SelectViews, SharedHouseArmchair) {
   const auto path = genzi::test::shared_dir() / "scenes" / "fzk_haus" / "fzk_haus.glb";
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << "shared scene missing: " << path;
+  ASSERT_TRUE(std::filesystem::exists(path)) << "shared scene missing: " << path;
   const scene::Scene house = scene::load_scene(path);
   const scene::RayIndex index(house.mesh);
   const ViewOptions options;
@@ -98,14 +100,7 @@ TEST(SelectViews, EqualRatiosPutTheLaterCandidateFirst) {
   EXPECT_EQ(rank_order({}), std::vector<int>{});
 }
 
-std::string error_of(const std::function<void()>& call) {
-  try {
-    call();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using genzi::test::error_of;
 
 TEST(SelectViews, BadPointsFailWithTheirReason) {
   const scene::Scene room = genzi::test::make_room();

@@ -1,6 +1,8 @@
 // `genzi views` end to end, in process: the command as registered by apps/genzi/cmd_views.cpp.
 #include <gtest/gtest.h>
 
+#include "test_errors.h"
+
 #include <CLI/CLI.hpp>
 #include <filesystem>
 
@@ -28,17 +30,10 @@ void run(std::vector<std::string> args) {
 
 fs::path house() { return genzi::test::shared_dir() / "scenes" / "fzk_haus" / "fzk_haus.glb"; }
 
-std::string error_of(const std::function<void()>& call) {
-  try {
-    call();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using genzi::test::error_of;
 
 TEST(ViewsCommand, WritesImagesDepthConfigAndViewsJson) {
-  if (!fs::exists(house())) GTEST_SKIP() << "shared scene missing: " << house();
+  ASSERT_TRUE(fs::exists(house())) << "shared scene missing: " << house();
   const fs::path out = genzi::test::scratch_dir("views_command") / "armchair";
   run({"--scene", house().string(), "--at", "10.84,0.42,-2.53", "--out", out.string(), "--set", "render.image_size=256",
        "--set", "views.max_views=3"});
@@ -74,7 +69,7 @@ TEST(ViewsCommand, WritesImagesDepthConfigAndViewsJson) {
 }
 
 TEST(ViewsCommand, BadInputFailsClearlyAndWritesNothing) {
-  if (!fs::exists(house())) GTEST_SKIP() << "shared scene missing: " << house();
+  ASSERT_TRUE(fs::exists(house())) << "shared scene missing: " << house();
   const fs::path out = genzi::test::scratch_dir("views_command_bad") / "out";
   for (const std::string at : {"10.84,0.42", "10.84;0.42;-2.53", "a,b,c", "1,2,3,4", "1,nan,2", ""}) {
     const std::string message = error_of([&] { run({"--scene", house().string(), "--at", at, "--out", out.string()}); });

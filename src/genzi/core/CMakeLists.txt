@@ -6,7 +6,7 @@ configure_file(default_config.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/default_config.
 
 genzi_module(core
   SOURCES
-    error.cpp log.cpp progress.cpp atomic_file.cpp config.cpp
+    error.cpp log.cpp progress.cpp atomic_file.cpp config.cpp color.cpp
     ${CMAKE_CURRENT_BINARY_DIR}/default_config.cpp
     mapped_file.cpp ndarray.cpp npy.cpp npz.cpp safetensors.cpp image.cpp
   TORCH_SOURCES

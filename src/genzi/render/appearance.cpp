@@ -3,6 +3,8 @@
 #include <array>
 #include <cmath>
 
+#include "genzi/core/color.h"
+
 namespace genzi::render {
 namespace {
 
@@ -45,10 +47,6 @@ Appearance Appearance::plain(const Eigen::Vector3f& color) {
   Appearance a;
   a.plain_color = {color.x(), color.y(), color.z(), 1.f};
   return a;
-}
-
-float srgb_to_linear(float encoded) {
-  return encoded <= 0.04045f ? encoded / 12.92f : std::pow((encoded + 0.055f) / 1.055f, 2.4f);
 }
 
 Eigen::Vector4f sample_texture(const Image8& texture, const Eigen::Vector2f& uv, bool decode) {

@@ -17,9 +17,6 @@ struct Appearance {
   static Appearance plain(const Eigen::Vector3f& color);
 };
 
-// sRGB transfer function (IEC 61966-2-1), decoding, as pyrender applies to base-colour textures.
-float srgb_to_linear(float encoded);
-
 // Bilinear lookup with repeat wrapping; uv has v pointing down the image (glTF). `decode` converts the texels to
 // linear before interpolating; otherwise the stored values (/255) are interpolated. Missing channels: grey images
 // give RGB = grey, alpha defaults to 1.

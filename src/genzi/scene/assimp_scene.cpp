@@ -11,6 +11,7 @@
 #include <optional>
 #include <utility>
 
+#include "genzi/core/color.h"
 #include "genzi/core/error.h"
 #include "genzi/core/log.h"
 
@@ -240,10 +241,6 @@ FormatConvention fbx_convention(const aiScene& scene, const std::string& file) {
 }
 
 }  // namespace
-
-float srgb_to_linear(float encoded) {
-  return encoded <= 0.04045f ? encoded / 12.92f : std::pow((encoded + 0.055f) / 1.055f, 2.4f);
-}
 
 FormatConvention format_convention(const aiScene& scene, const std::string& format, const std::string& file) {
   if (format == "gltf" || format == "glb")

@@ -37,7 +37,4 @@ std::vector<int> convert_materials(const aiScene& scene, const std::filesystem::
 // The unit and up axis the format (or the file's metadata) declares.
 FormatConvention format_convention(const aiScene& scene, const std::string& format, const std::string& file);
 
-// sRGB-encoded value in [0, 1] -> linear.
-float srgb_to_linear(float encoded);
-
 }  // namespace genzi::scene::detail

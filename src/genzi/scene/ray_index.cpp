@@ -212,14 +212,14 @@ bool RayIndex::occluded(const Ray& ray) const {
   return result != 0;
 }
 
-void RayIndex::intersect(std::span<const Ray> rays, std::span<Hit> hits) const {
-  if (rays.size() != hits.size()) {
-    throw Error("rays and hits differ in length",
-                {.field = "hits", .value = std::to_string(hits.size()), .expected = std::to_string(rays.size())});
-  }
+namespace {
+
+// Traces `rays` in packets of 16, in parallel for large batches. For each packet, trace(packet, valid, context,
+// first, count) runs the Embree query on a packet filled from rays[first, first + count) (unused lanes invalid).
+template <class TracePacket>
+void for_each_packet(std::span<const Ray> rays, const TracePacket& trace) {
   const std::size_t num_packets = (rays.size() + packet_size - 1) / packet_size;
-  RTCScene scene = impl_->scene.get();
-  auto trace = [&](const tbb::blocked_range<std::size_t>& range) {
+  auto trace_range = [&](const tbb::blocked_range<std::size_t>& range) {
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
     for (std::size_t p = range.begin(); p != range.end(); ++p) {
@@ -231,25 +231,38 @@ void RayIndex::intersect(std::span<const Ray> rays, std::span<Hit> hits) const {
         valid[lane] = lane < count ? -1 : 0;
         set_ray(packet, lane, rays[first + std::min(lane, count - 1)]);
       }
-      rtcIntersect16(valid, scene, &context, &packet);
-      for (int lane = 0; lane < count; ++lane) {
-        Hit& hit = hits[first + lane];
-        hit = Hit{};
-        if (packet.hit.geomID[lane] == RTC_INVALID_GEOMETRY_ID) continue;
-        hit.geometry = packet.hit.geomID[lane];
-        hit.face = packet.hit.primID[lane];
-        hit.t = packet.ray.tfar[lane];
-        hit.u = packet.hit.u[lane];
-        hit.v = packet.hit.v[lane];
-        hit.normal = impl_->face_normal(hit.geometry, hit.face);
-      }
+      trace(packet, valid, context, first, count);
     }
   };
   if (num_packets <= packets_per_task) {
-    trace(tbb::blocked_range<std::size_t>(0, num_packets));
+    trace_range(tbb::blocked_range<std::size_t>(0, num_packets));
   } else {
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, num_packets, packets_per_task), trace);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, num_packets, packets_per_task), trace_range);
   }
+}
+
+}  // namespace
+
+void RayIndex::intersect(std::span<const Ray> rays, std::span<Hit> hits) const {
+  if (rays.size() != hits.size()) {
+    throw Error("rays and hits differ in length",
+                {.field = "hits", .value = std::to_string(hits.size()), .expected = std::to_string(rays.size())});
+  }
+  RTCScene scene = impl_->scene.get();
+  for_each_packet(rays, [&](RTCRayHit16& packet, int* valid, RTCIntersectContext& context, std::size_t first, int count) {
+    rtcIntersect16(valid, scene, &context, &packet);
+    for (int lane = 0; lane < count; ++lane) {
+      Hit& hit = hits[first + lane];
+      hit = Hit{};
+      if (packet.hit.geomID[lane] == RTC_INVALID_GEOMETRY_ID) continue;
+      hit.geometry = packet.hit.geomID[lane];
+      hit.face = packet.hit.primID[lane];
+      hit.t = packet.ray.tfar[lane];
+      hit.u = packet.hit.u[lane];
+      hit.v = packet.hit.v[lane];
+      hit.normal = impl_->face_normal(hit.geometry, hit.face);
+    }
+  });
   impl_->check("intersect");
 }
 
@@ -258,30 +271,12 @@ void RayIndex::occluded(std::span<const Ray> rays, std::span<std::uint8_t> occlu
     throw Error("rays and results differ in length", {.field = "occluded", .value = std::to_string(occluded.size()),
                                                       .expected = std::to_string(rays.size())});
   }
-  const std::size_t num_packets = (rays.size() + packet_size - 1) / packet_size;
   RTCScene scene = impl_->scene.get();
-  auto trace = [&](const tbb::blocked_range<std::size_t>& range) {
-    RTCIntersectContext context;
-    rtcInitIntersectContext(&context);
-    for (std::size_t p = range.begin(); p != range.end(); ++p) {
-      const std::size_t first = p * packet_size;
-      const int count = static_cast<int>(std::min(packet_size, rays.size() - first));
-      RTCRayHit16 packet;
-      alignas(64) int valid[packet_size];
-      for (int lane = 0; lane < static_cast<int>(packet_size); ++lane) {
-        valid[lane] = lane < count ? -1 : 0;
-        set_ray(packet, lane, rays[first + std::min(lane, count - 1)]);
-      }
-      rtcOccluded16(valid, scene, &context, &packet.ray);
-      // Embree marks an occluded ray by setting tfar to -inf.
-      for (int lane = 0; lane < count; ++lane) occluded[first + lane] = packet.ray.tfar[lane] < 0.f ? 1 : 0;
-    }
-  };
-  if (num_packets <= packets_per_task) {
-    trace(tbb::blocked_range<std::size_t>(0, num_packets));
-  } else {
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, num_packets, packets_per_task), trace);
-  }
+  for_each_packet(rays, [&](RTCRayHit16& packet, int* valid, RTCIntersectContext& context, std::size_t first, int count) {
+    rtcOccluded16(valid, scene, &context, &packet.ray);
+    // Embree marks an occluded ray by setting tfar to -inf.
+    for (int lane = 0; lane < count; ++lane) occluded[first + lane] = packet.ray.tfar[lane] < 0.f ? 1 : 0;
+  });
   impl_->check("occluded");
 }
 
