@@ -122,6 +122,7 @@ TEST_F(SmplxParity, ForwardMatchesSmplx) {
                 static_cast<long long>(options.num_pca_comps), options.flat_hand_mean ? "yes" : "no",
                 static_cast<long long>(p.betas.size(0)), vertex_error, joint_error);
   }
+  if (!HasFailure()) fs::remove_all(dir);  // 120 MB of synthetic model; kept for a look when something failed
 }
 
 TEST_F(SmplxParity, ExportReloadsInSmplx) {
@@ -166,6 +167,7 @@ TEST_F(SmplxParity, ExportReloadsInSmplx) {
   EXPECT_FALSE(flat.options().use_pca);
   EXPECT_TRUE(flat.options().flat_hand_mean);
   EXPECT_LE(max_abs(flat.forward(to_body_params(from_json, flat)).vertices, out.vertices), 1e-5);
+  if (!HasFailure()) fs::remove_all(dir);
 }
 
 }  // namespace
