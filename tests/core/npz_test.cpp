@@ -109,17 +109,20 @@ TEST(Npz, SkipsPickledAndNonArrayMembersAndNamesThem) {
                                {{"a.npy", npy_member("{'descr': '<f8', 'fortran_order': False, 'shape': (2,), }\n", f8)},
                                 {"joint2num.npy", npy_member("{'descr': '|O', 'fortran_order': False, 'shape': (), }\n", pickle)},
                                 {"notes.txt", std::vector<std::uint8_t>{'h', 'i'}},
+                                // np.savez(gender='female'): a 6-character UCS-4 string.
+                                {"gender.npy", npy_member("{'descr': '<U6', 'fortran_order': False, 'shape': (), }\n",
+                                                          std::string("f\0\0\0e\0\0\0m\0\0\0a\0\0\0l\0\0\0e\0\0\0", 24))},
                                 {"folder/", {}}},
                                deflate);
     std::vector<std::string> skipped;
     testing::internal::CaptureStderr();
     const NpzArchive archive = read_npz(path, &skipped);
     const std::string warning = testing::internal::GetCapturedStderr();
-    EXPECT_NE(warning.find("joint2num.npy, notes.txt"), std::string::npos) << warning;
+    EXPECT_NE(warning.find("joint2num.npy, notes.txt, gender.npy"), std::string::npos) << warning;
     EXPECT_NE(warning.find(path.string()), std::string::npos) << warning;
     ASSERT_EQ(archive.size(), 1u);
     EXPECT_EQ(archive.at("a").to_doubles(), (std::vector<double>{1.0, 2.0}));
-    EXPECT_EQ(skipped, (std::vector<std::string>{"joint2num.npy", "notes.txt"}));
+    EXPECT_EQ(skipped, (std::vector<std::string>{"joint2num.npy", "notes.txt", "gender.npy"}));
   }
 }
 

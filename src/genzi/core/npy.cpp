@@ -179,6 +179,12 @@ ParsedDescr parse_descr(const std::string& descr, const std::string& origin) {
     return fail("big-endian arrays are not supported", "little-endian data ('<', '|' or '=')");
   }
   if (rest == "O" || rest == "O4" || rest == "O8") return {true, DType::f32};
+  // Fixed-width strings ('<U6', '|S8'): numpy's savez writes a Python str this way (e.g. a 'gender' entry).
+  // They hold no numbers, so they are treated like object members: skipped in archives, refused alone.
+  if (rest.size() >= 2 && (rest[0] == 'U' || rest[0] == 'S') &&
+      rest.find_first_not_of("0123456789", 1) == std::string_view::npos) {
+    return {true, DType::f32};
+  }
   static const std::map<std::string_view, DType> types = {
       {"f2", DType::f16}, {"f4", DType::f32}, {"f8", DType::f64}, {"i1", DType::i8},  {"i2", DType::i16},
       {"i4", DType::i32}, {"i8", DType::i64}, {"u1", DType::u8},  {"u2", DType::u16}, {"u4", DType::u32},
@@ -336,8 +342,8 @@ NdArray decode(const Header& header, std::span<const std::uint8_t> payload) {
 NdArray parse_npy(std::span<const std::uint8_t> file_bytes, const std::string& origin) {
   const npy_format::Header h = npy_format::parse_header(file_bytes, origin);
   if (h.is_object) {
-    throw Error("object arrays (pickled Python data) are not supported", {.file = origin, .field = "descr", .value = "'|O'",
-                                                                          .expected = "a numeric or bool dtype"});
+    throw Error("non-numeric arrays (pickled Python objects or strings) are not supported",
+                {.file = origin, .field = "descr", .expected = "a numeric or bool dtype"});
   }
   const std::uint64_t available = file_bytes.size() - h.data_offset;
   if (available != h.data_size) {

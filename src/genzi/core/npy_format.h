@@ -14,7 +14,7 @@ namespace genzi::npy_format {
 inline constexpr std::size_t max_preamble_size = 12;
 
 struct Header {
-  bool is_object = false;  // descr '|O': pickled Python objects, which have no fixed layout
+  bool is_object = false;  // descr '|O' (pickled Python objects) or a string dtype: no numbers to read
   DType dtype = DType::f32;
   bool fortran_order = false;
   std::vector<std::int64_t> shape;

@@ -189,7 +189,7 @@ NpzArchive parse_npz(std::span<const std::uint8_t> file_bytes, const std::string
   if (!skipped_names.empty()) {
     std::string list;
     for (const auto& name : skipped_names) list += (list.empty() ? "" : ", ") + name;
-    log::warn(origin + ": skipped members that hold no numeric array (pickled objects or non-.npy files): " + list);
+    log::warn(origin + ": skipped members that hold no numeric array (pickled objects, strings or non-.npy files): " + list);
   }
   if (skipped != nullptr) *skipped = std::move(skipped_names);
   return result;
