@@ -13,7 +13,8 @@ set(GENZI_BODY_TEST_TORCH_SOURCES
 list(APPEND GENZI_BODY_TEST_SOURCES standin_test.cpp)
 # genzi_standin_render OUT_DIR: the six posed renders in docs/standin/ (not run by ctest).
 add_executable(genzi_standin_render standin_render.cpp)
-target_link_libraries(genzi_standin_render PRIVATE genzi_body opencv_core opencv_imgproc opencv_imgcodecs)
+target_link_libraries(genzi_standin_render PRIVATE genzi_body genzi_render opencv_core opencv_imgproc)
+genzi_use_torch_pch(genzi_standin_render SOURCES standin_render.cpp)
 # --- end stand-in body generator ---
 
 # --- VPoser, keypoint tables, priors, initial values ---

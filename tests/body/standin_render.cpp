@@ -1,95 +1,43 @@
-// genzi_standin_render OUT_DIR: poses the stand-in body (plain LBS, standin_lbs.h) in six poses and writes
-// OUT_DIR/<pose>.png, each a front three-quarter and a side view. A small z-buffer rasteriser with OpenCV
-// stands in for the project renderer, which did not exist when the stand-in was made; it is a tool for
-// looking at the body (docs/standin/), not part of the library.
+// genzi_standin_render OUT_DIR: poses the stand-in body with the SMPL-X forward (body_model.h) in six poses and
+// draws each with the project renderer (render/renderer.h) from a front three-quarter and a side view, written
+// side by side to OUT_DIR/<pose>.png. A tool for looking at the body (docs/standin/), not part of the library.
+#include <torch/torch.h>
+
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
-#include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "genzi/body/body_model.h"
+#include "genzi/body/model_data.h"
 #include "genzi/body/standin.h"
-#include "standin_lbs.h"
+#include "genzi/core/config.h"
+#include "genzi/core/image.h"
+#include "genzi/geometry/camera.h"
+#include "genzi/render/appearance.h"
+#include "genzi/render/renderer.h"
+#include "genzi/render/settings.h"
+#include "genzi/scene/mesh.h"
+#include "genzi/scene/ray_index.h"
 
 namespace {
 
 using Eigen::AngleAxisd;
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
-using genzi::NpzArchive;
 
 constexpr double kPi = 3.14159265358979323846;
+constexpr int kViewWidth = 480, kViewHeight = 600;
+constexpr double kFovDeg = 30;
 
-struct Mesh {
-  std::vector<Vector3d> vertices;
-  std::vector<std::array<int, 3>> faces;
-};
-
-cv::Mat rasterise(const Mesh& mesh, const Vector3d& eye, const Vector3d& target, int width, int height, double fov_deg) {
-  const Vector3d up(0, 1, 0);
-  const Vector3d f = (target - eye).normalized(), r = f.cross(up).normalized(), u = r.cross(f);
-  const double focal = 0.5 * height / std::tan(0.5 * fov_deg * kPi / 180);
-  std::vector<Vector3d> normals(mesh.vertices.size(), Vector3d::Zero()), screen(mesh.vertices.size());
-  for (const auto& t : mesh.faces) {
-    const Vector3d n = (mesh.vertices[t[1]] - mesh.vertices[t[0]]).cross(mesh.vertices[t[2]] - mesh.vertices[t[0]]);
-    for (const int v : t) normals[static_cast<std::size_t>(v)] += n;
-  }
-  for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
-    normals[i].normalize();
-    const Vector3d d = mesh.vertices[i] - eye;
-    const double z = d.dot(f);
-    screen[i] = {0.5 * width + focal * d.dot(r) / z, 0.5 * height - focal * d.dot(u) / z, z};
-  }
-  cv::Mat image(height, width, CV_8UC3);
-  for (int y = 0; y < height; ++y) {
-    const double g = 0.9 - 0.25 * y / height;
-    image.row(y).setTo(cv::Scalar(255 * g, 245 * g, 235 * g));
-  }
-  std::vector<double> depth(static_cast<std::size_t>(width * height), std::numeric_limits<double>::infinity());
-  const Vector3d key = (-f + 0.6 * u + 0.4 * r).normalized(), fill = (-f - 0.3 * r).normalized();
-  for (const auto& t : mesh.faces) {
-    const Vector3d &a = screen[static_cast<std::size_t>(t[0])], &b = screen[static_cast<std::size_t>(t[1])],
-                   &c = screen[static_cast<std::size_t>(t[2])];
-    if (a.z() <= 0 || b.z() <= 0 || c.z() <= 0) continue;
-    const double area = (b.x() - a.x()) * (c.y() - a.y()) - (b.y() - a.y()) * (c.x() - a.x());
-    if (std::abs(area) < 1e-12) continue;
-    const int x0 = std::max(0, static_cast<int>(std::floor(std::min({a.x(), b.x(), c.x()}))));
-    const int x1 = std::min(width - 1, static_cast<int>(std::ceil(std::max({a.x(), b.x(), c.x()}))));
-    const int y0 = std::max(0, static_cast<int>(std::floor(std::min({a.y(), b.y(), c.y()}))));
-    const int y1 = std::min(height - 1, static_cast<int>(std::ceil(std::max({a.y(), b.y(), c.y()}))));
-    for (int y = y0; y <= y1; ++y)
-      for (int x = x0; x <= x1; ++x) {
-        const double px = x + 0.5, py = y + 0.5;
-        const double w0 = ((b.x() - px) * (c.y() - py) - (b.y() - py) * (c.x() - px)) / area;
-        const double w1 = ((c.x() - px) * (a.y() - py) - (c.y() - py) * (a.x() - px)) / area;
-        const double w2 = 1 - w0 - w1;
-        if (w0 < 0 || w1 < 0 || w2 < 0) continue;
-        const double z = w0 * a.z() + w1 * b.z() + w2 * c.z();
-        double& zb = depth[static_cast<std::size_t>(y * width + x)];
-        if (z >= zb) continue;
-        zb = z;
-        Vector3d n = (w0 * normals[static_cast<std::size_t>(t[0])] + w1 * normals[static_cast<std::size_t>(t[1])] +
-                      w2 * normals[static_cast<std::size_t>(t[2])]).normalized();
-        if (n.dot(f) > 0) n = -n;
-        const double shade = 0.25 + 0.6 * std::max(0.0, n.dot(key)) + 0.25 * std::max(0.0, n.dot(fill));
-        image.at<cv::Vec3b>(y, x) = cv::Vec3b(cv::saturate_cast<uchar>(255 * shade * 0.58),
-                                              cv::saturate_cast<uchar>(255 * shade * 0.68),
-                                              cv::saturate_cast<uchar>(255 * shade * 0.85));
-      }
-  }
-  return image;
-}
-
-Vector3d axis_angle(const Matrix3d& r) {
-  const AngleAxisd aa(r);
-  return aa.angle() * aa.axis();
-}
 Matrix3d rot(const Vector3d& axis, double angle) { return AngleAxisd(angle, axis.normalized()).toRotationMatrix(); }
 const Vector3d X = Vector3d::UnitX(), Y = Vector3d::UnitY(), Z = Vector3d::UnitZ();
 
@@ -97,6 +45,7 @@ const Vector3d X = Vector3d::UnitX(), Y = Vector3d::UnitY(), Z = Vector3d::UnitZ
 enum { pelvis = 0, l_hip = 1, r_hip = 2, spine1 = 3, l_knee = 4, r_knee = 5, spine2 = 6, l_ankle = 7, r_ankle = 8,
        neck = 12, l_collar = 13, r_collar = 14, head = 15, l_shoulder = 16, r_shoulder = 17, l_elbow = 18, r_elbow = 19 };
 
+// Rotations in SMPL-X's canonical frame (+y up, facing +z, the body's left on +x).
 struct NamedPose {
   const char* name;
   std::vector<std::pair<int, Matrix3d>> rotations;
@@ -127,11 +76,51 @@ std::vector<NamedPose> poses() {
   };
 }
 
-std::vector<Vector3d> vec3s(const genzi::NdArray& a) {
-  const std::vector<double> v = a.to_doubles();
-  std::vector<Vector3d> out(v.size() / 3);
-  for (std::size_t i = 0; i < out.size(); ++i) out[i] = {v[3 * i], v[3 * i + 1], v[3 * i + 2]};
-  return out;
+// The pose's global_orient (joint 0) and body_pose (joints 1..21) as axis-angle; hands stay at zero PCA
+// coefficients, which is smplx's relaxed mean hand (flat_hand_mean = false).
+genzi::body::BodyParams body_params(const NamedPose& pose) {
+  at::Tensor aa = torch::zeros({22, 3}, torch::kFloat64);
+  for (const auto& [joint, r] : pose.rotations) {
+    const AngleAxisd a(r);
+    const Vector3d v = a.angle() * a.axis();
+    for (int k = 0; k < 3; ++k) aa[joint][k] = v[k];
+  }
+  genzi::body::BodyParams params;
+  params.global_orient = aa.slice(0, 0, 1).reshape({1, 3});
+  params.body_pose = aa.slice(0, 1, 22).reshape({1, 63});
+  return params;
+}
+
+// SMPL-X's +y-up canonical frame to the world's +z up: (x, y, z) -> (x, -z, y), so the body faces -y.
+genzi::scene::TriangleMesh world_mesh(const at::Tensor& vertices, const at::Tensor& faces) {
+  const at::Tensor v = vertices.to(torch::kFloat64).contiguous(), f = faces.to(torch::kInt64).contiguous();
+  const double* vp = v.data_ptr<double>();
+  const int64_t* fp = f.data_ptr<int64_t>();
+  genzi::scene::TriangleMesh mesh;
+  mesh.positions.resize(static_cast<std::size_t>(v.size(0)));
+  for (std::size_t i = 0; i < mesh.positions.size(); ++i)
+    mesh.positions[i] = {float(vp[3 * i]), float(-vp[3 * i + 2]), float(vp[3 * i + 1])};
+  mesh.faces.resize(static_cast<std::size_t>(f.size(0)));
+  for (std::size_t i = 0; i < mesh.faces.size(); ++i)
+    mesh.faces[i] = {std::uint32_t(fp[3 * i]), std::uint32_t(fp[3 * i + 1]), std::uint32_t(fp[3 * i + 2])};
+  return mesh;
+}
+
+// A camera at `yaw` degrees about +z from the body's front (-y), a little above, framing the whole box.
+genzi::geometry::Camera view(const genzi::scene::AxisBox& box, double yaw_deg) {
+  const Vector3d centre = 0.5 * (box.min + box.max), size = box.extent();
+  const double distance = 1.25 * size.maxCoeff() / (2 * std::tan(0.5 * kFovDeg * kPi / 180)) + 0.5 * size.y();
+  const double yaw = yaw_deg * kPi / 180, pitch = 0.12;
+  genzi::geometry::Camera camera;
+  camera.eye = centre + distance * Vector3d(std::sin(yaw) * std::cos(pitch), -std::cos(yaw) * std::cos(pitch), std::sin(pitch));
+  camera.look_at = centre;
+  camera.up = Z;
+  camera.fov_deg = kFovDeg;
+  camera.width = kViewWidth;
+  camera.height = kViewHeight;
+  camera.znear = 0.1;
+  camera.zfar = 2 * distance + size.norm();
+  return camera;
 }
 
 }  // namespace
@@ -141,57 +130,48 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: %s OUT_DIR\n", argv[0]);
     return 2;
   }
-  const std::filesystem::path out_dir = argv[1];
-  std::filesystem::create_directories(out_dir);
-  const NpzArchive model = genzi::body::make_standin_model();
+  try {
+    const std::filesystem::path out_dir = argv[1];
+    std::filesystem::create_directories(out_dir);
+    const genzi::body::BodyModel body(genzi::body::model_data_from_npz(
+        genzi::body::make_standin_model(), "standin", {.dtype = torch::kFloat64}));
 
-  Mesh rest;
-  rest.vertices = vec3s(model.at("v_template"));
-  const std::vector<std::int64_t> f = model.at("f").to_ints();
-  for (std::size_t i = 0; i < f.size(); i += 3)
-    rest.faces.push_back({static_cast<int>(f[i]), static_cast<int>(f[i + 1]), static_cast<int>(f[i + 2])});
-  const std::int64_t V = static_cast<std::int64_t>(rest.vertices.size());
-  const std::vector<double> w = model.at("weights").to_doubles(), reg = model.at("J_regressor").to_doubles();
-  Eigen::MatrixXd weights(V, 55);
-  for (std::int64_t v = 0; v < V; ++v)
-    for (int j = 0; j < 55; ++j) weights(v, j) = w[static_cast<std::size_t>(v * 55 + j)];
-  std::vector<Vector3d> joints(55, Vector3d::Zero());
-  for (int j = 0; j < 55; ++j)
-    for (std::int64_t v = 0; v < V; ++v) joints[static_cast<std::size_t>(j)] += reg[static_cast<std::size_t>(j * V + v)] * rest.vertices[static_cast<std::size_t>(v)];
-  std::vector<int> parents;
-  for (const std::int64_t p : model.at("kintree_table").to_ints()) parents.push_back(parents.empty() ? -1 : static_cast<int>(p));
-  parents.resize(55);
-  const std::vector<double> mean_l = model.at("hands_meanl").to_doubles(), mean_r = model.at("hands_meanr").to_doubles();
+    // The default headlight alone (intensity 5) saturates a light albedo and leaves only the silhouette shaded,
+    // so it is dimmed to 0.6 * albedo * cos and a point light from above and in front brings out the shape.
+    genzi::render::RenderSettings settings = genzi::render::RenderSettings::from_config(genzi::Config::defaults());
+    settings.bg_color = {0.92f, 0.92f, 0.92f, 0.f};
+    settings.dir_light_intensity = 0.6f * float(kPi);
+    settings.ambient_light = {0.06f, 0.06f, 0.06f};
+    const auto skin = genzi::render::Appearance::plain({0.72f, 0.45f, 0.33f});
 
-  for (const NamedPose& pose : poses()) {
-    std::vector<Vector3d> aa(55, Vector3d::Zero());
-    for (int j = 0; j < 15; ++j) {  // the relaxed mean hands (smplx's flat_hand_mean = False)
-      aa[static_cast<std::size_t>(25 + j)] = {mean_l[3 * j], mean_l[3 * j + 1], mean_l[3 * j + 2]};
-      aa[static_cast<std::size_t>(40 + j)] = {mean_r[3 * j], mean_r[3 * j + 1], mean_r[3 * j + 2]};
+    for (const NamedPose& pose : poses()) {
+      const genzi::body::BodyOutput posed = body.forward(body_params(pose));
+      const genzi::scene::TriangleMesh mesh = world_mesh(posed.vertices[0], body.faces());
+      const genzi::scene::RayIndex index(mesh);
+      const genzi::render::Renderer renderer(index, {skin});
+      const genzi::scene::AxisBox box = genzi::scene::bounds(mesh);
+      const Vector3d key_offset(1.5, -2.5, 3.0);  // front left and above the body's centre
+      genzi::render::PointLight key;
+      key.position = (0.5 * (box.min + box.max) + key_offset).cast<float>();
+      key.intensity = 0.5f * float(kPi * key_offset.squaredNorm());  // albedo * 0.5 * cos at the centre
+      settings.point_light = key;
+
+      genzi::Image8 image(2 * kViewWidth, kViewHeight, 3);
+      for (int v = 0; v < 2; ++v) {
+        const genzi::Image8 rgb = renderer.render(view(box, v == 0 ? 30.0 : 90.0), settings).rgb;
+        for (int y = 0; y < kViewHeight; ++y)
+          std::copy_n(&rgb.at(0, y), 3 * kViewWidth, &image.at(v * kViewWidth, y));
+      }
+      cv::Mat canvas(image.height, image.width, CV_8UC3, image.data.data());  // shares the pixels
+      cv::putText(canvas, std::string("genzi stand-in body: ") + pose.name, {12, 28}, cv::FONT_HERSHEY_SIMPLEX, 0.7,
+                  cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
+      const std::filesystem::path path = out_dir / (std::string(pose.name) + ".png");
+      genzi::write_image(path, image);
+      std::printf("%s\n", path.string().c_str());
     }
-    for (const auto& [j, r] : pose.rotations) aa[static_cast<std::size_t>(j)] = axis_angle(r);
-    Mesh posed = rest;
-    posed.vertices = genzi::body::standin_test::pose_body(rest.vertices, weights, joints, parents, aa).vertices;
-    Eigen::AlignedBox3d box;
-    for (const Vector3d& p : posed.vertices) box.extend(p);
-    const double extent = box.sizes().maxCoeff();
-    const double distance = 1.25 * extent / (2 * std::tan(0.5 * 30 * kPi / 180)) + 0.5 * box.sizes().z();
-    std::vector<cv::Mat> views;
-    for (const double yaw : {30.0, 90.0}) {
-      const double a = yaw * kPi / 180, pitch = 0.12;
-      const Vector3d eye = box.center() + distance * Vector3d(std::sin(a) * std::cos(pitch), std::sin(pitch), std::cos(a) * std::cos(pitch));
-      views.push_back(rasterise(posed, eye, box.center(), 480, 600, 30));
-    }
-    cv::Mat image;
-    cv::hconcat(views, image);
-    cv::putText(image, std::string("genzi stand-in body: ") + pose.name, {12, 28}, cv::FONT_HERSHEY_SIMPLEX, 0.7,
-                cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
-    const std::filesystem::path path = out_dir / (std::string(pose.name) + ".png");
-    if (!cv::imwrite(path.string(), image)) {
-      std::fprintf(stderr, "could not write %s\n", path.string().c_str());
-      return 1;
-    }
-    std::printf("%s\n", path.string().c_str());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "genzi_standin_render: %s\n", e.what());
+    return 1;
   }
   return 0;
 }

@@ -1,7 +1,6 @@
 #include "genzi/body/export.h"
 
 #include <torch/torch.h>
-#include <zip.h>
 
 #include <algorithm>
 #include <array>
@@ -60,56 +59,6 @@ ParamRows input_rows(const at::Tensor& t, int64_t batch, int64_t width) {
 void check_gender(const std::string& gender, const std::string& file) {
   require(gender == "neutral" || gender == "male" || gender == "female", "unknown gender",
           {.file = file, .field = "gender", .value = gender, .expected = "neutral | male | female"});
-}
-
-// A 0-d numpy unicode array ('<U<n>'), the form np.savez gives a Python str: readable without pickle.
-std::vector<std::uint8_t> npy_unicode_scalar(const std::string& text, const std::string& file, const char* key) {
-  for (unsigned char c : text)
-    require(c < 0x80, "only ASCII text can be stored", {.file = file, .field = key, .value = text});
-  const std::size_t chars = std::max<std::size_t>(text.size(), 1);
-  std::string header = "{'descr': '<U" + std::to_string(chars) + "', 'fortran_order': False, 'shape': (), }";
-  const std::size_t unpadded = 10 + header.size() + 1;  // magic, version, length, header, newline
-  header.append((64 - unpadded % 64) % 64, ' ');
-  header += '\n';
-  std::string out = "\x93NUMPY";
-  out += '\x01';
-  out += '\x00';
-  out += static_cast<char>(header.size() & 0xff);
-  out += static_cast<char>(header.size() >> 8);
-  out += header;
-  for (std::size_t i = 0; i < chars; ++i) {  // UTF-32LE code units
-    out += i < text.size() ? text[i] : '\0';
-    out.append(3, '\0');
-  }
-  return std::vector<std::uint8_t>(out.begin(), out.end());
-}
-
-// np.savez's layout: a stored zip of "<key>.npy" members. (NdArray has no string dtype, so the string
-// members are serialised here and the zip written directly rather than through genzi::write_npz.)
-void write_npz_members(const std::filesystem::path& path,
-                       const std::vector<std::pair<std::string, std::vector<std::uint8_t>>>& members) {
-  write_atomically(path, [&](const std::filesystem::path& temp) {
-    int code = 0;
-    zip_t* archive = zip_open(temp.c_str(), ZIP_CREATE | ZIP_TRUNCATE, &code);
-    if (archive == nullptr) throw Error("cannot create npz file", {.file = path.string(), .value = std::to_string(code)});
-    auto fail = [&](const std::string& what) {
-      const std::string reason = zip_strerror(archive);
-      zip_discard(archive);
-      throw Error(what, {.file = path.string(), .value = reason});
-    };
-    for (const auto& [key, bytes] : members) {
-      zip_source_t* source = zip_source_buffer(archive, bytes.data(), bytes.size(), 0);
-      if (source == nullptr) fail("cannot add npz member " + key);
-      const zip_int64_t index = zip_file_add(archive, (key + ".npy").c_str(), source, ZIP_FL_ENC_UTF_8);
-      if (index < 0) {
-        zip_source_free(source);
-        fail("cannot add npz member " + key);
-      }
-      if (zip_set_file_compression(archive, static_cast<zip_uint64_t>(index), ZIP_CM_STORE, 0) != 0)
-        fail("cannot store npz member " + key);
-    }
-    if (zip_close(archive) != 0) fail("cannot write npz file");
-  });
 }
 
 int64_t width_for(const ArraySpec& spec, const SmplxParams& params) {
@@ -247,16 +196,17 @@ void write_params_npz(const std::filesystem::path& path, const SmplxParams& para
   check_gender(params.gender, file);
   check_widths(params, file);
   const int64_t batch = params.batch();
-  std::vector<std::pair<std::string, std::vector<std::uint8_t>>> members;
+  NpzMembers members;
   for (const ArraySpec& spec : kArrays) {
     const ParamRows& given = params.*spec.member;
     const ParamRows rows = present(given) ? given : ParamRows::Zero(batch, spec.default_width);
     const std::vector<float> values(rows.data(), rows.data() + rows.size());
     members.emplace_back(spec.name, serialize_npy(NdArray::from_floats({rows.rows(), rows.cols()}, values)));
   }
-  members.emplace_back("gender", npy_unicode_scalar(params.gender, file, "gender"));
-  members.emplace_back("model_type", npy_unicode_scalar(params.model_type, file, "model_type"));
-  write_npz_members(path, members);
+  members.emplace_back("gender", serialize_npy_string(params.gender, "gender"));
+  members.emplace_back("model_type", serialize_npy_string(params.model_type, "model_type"));
+  // Stored, not deflated, as np.savez writes it.
+  write_npz_members(path, members, /*compress=*/false);
 }
 
 void write_params_json(const std::filesystem::path& path, const SmplxParams& params) {

@@ -356,6 +356,33 @@ NdArray parse_npy(std::span<const std::uint8_t> file_bytes, const std::string& o
   return npy_format::decode(h, file_bytes.subspan(h.data_offset));
 }
 
+namespace {
+
+// A .npy file image: the header dict for `descr` and `shape`, padded as numpy pads it, then `payload`.
+std::vector<std::uint8_t> npy_file(const std::string& descr, const std::vector<std::int64_t>& shape,
+                                   std::span<const std::uint8_t> payload) {
+  std::string header = "{'descr': '" + descr + "', 'fortran_order': False, 'shape': " + npy_format::shape_text(shape) + ", }";
+  // numpy pads with spaces and a final newline so that the data starts on a 64-byte boundary. Version
+  // 1.0 stores the header length in 16 bits; only a header longer than that (rank in the thousands)
+  // needs 2.0.
+  const auto padded = [&](std::size_t preamble) { return header.size() + 1 + (64 - (preamble + header.size() + 1) % 64) % 64; };
+  const bool v1 = padded(10) <= 65535;
+  const std::size_t preamble = v1 ? 10 : 12;
+  header.resize(padded(preamble) - 1, ' ');
+  header += '\n';
+
+  std::vector<std::uint8_t> out(preamble + header.size() + payload.size());
+  std::memcpy(out.data(), npy_format::magic.data(), npy_format::magic.size());
+  out[6] = v1 ? 1 : 2;
+  out[7] = 0;
+  for (std::size_t i = 0; i < preamble - 8; ++i) out[8 + i] = static_cast<std::uint8_t>(header.size() >> (8 * i));
+  std::memcpy(out.data() + preamble, header.data(), header.size());
+  if (!payload.empty()) std::memcpy(out.data() + preamble + header.size(), payload.data(), payload.size());
+  return out;
+}
+
+}  // namespace
+
 std::vector<std::uint8_t> serialize_npy(const NdArray& array) {
   static const std::map<DType, const char*> descr = {
       {DType::f16, "<f2"}, {DType::f32, "<f4"}, {DType::f64, "<f8"}, {DType::i8, "|i1"},  {DType::i16, "<i2"},
@@ -370,25 +397,17 @@ std::vector<std::uint8_t> serialize_npy(const NdArray& array) {
   if (!size || *size != array.bytes.size()) {
     throw Error("array bytes do not match its shape", {.field = "shape", .value = std::to_string(array.bytes.size()) + " bytes"});
   }
-  std::string header = std::string("{'descr': '") + it->second + "', 'fortran_order': False, 'shape': " +
-                       npy_format::shape_text(array.shape) + ", }";
-  // numpy pads with spaces and a final newline so that the data starts on a 64-byte boundary. Version
-  // 1.0 stores the header length in 16 bits; only a header longer than that (rank in the thousands)
-  // needs 2.0.
-  const auto padded = [&](std::size_t preamble) { return header.size() + 1 + (64 - (preamble + header.size() + 1) % 64) % 64; };
-  const bool v1 = padded(10) <= 65535;
-  const std::size_t preamble = v1 ? 10 : 12;
-  header.resize(padded(preamble) - 1, ' ');
-  header += '\n';
+  return npy_file(it->second, array.shape, array.bytes);
+}
 
-  std::vector<std::uint8_t> out(preamble + header.size() + array.bytes.size());
-  std::memcpy(out.data(), npy_format::magic.data(), npy_format::magic.size());
-  out[6] = v1 ? 1 : 2;
-  out[7] = 0;
-  for (std::size_t i = 0; i < preamble - 8; ++i) out[8 + i] = static_cast<std::uint8_t>(header.size() >> (8 * i));
-  std::memcpy(out.data() + preamble, header.data(), header.size());
-  if (!array.bytes.empty()) std::memcpy(out.data() + preamble + header.size(), array.bytes.data(), array.bytes.size());
-  return out;
+std::vector<std::uint8_t> serialize_npy_string(const std::string& text, const std::string& field) {
+  for (const unsigned char c : text) {
+    if (c >= 0x80) throw Error("only ASCII text can be stored", {.field = field, .value = text, .expected = "ASCII"});
+  }
+  const std::size_t chars = std::max<std::size_t>(text.size(), 1);
+  std::vector<std::uint8_t> utf32(chars * 4, 0);  // UTF-32LE code units
+  for (std::size_t i = 0; i < text.size(); ++i) utf32[4 * i] = static_cast<std::uint8_t>(text[i]);
+  return npy_file("<U" + std::to_string(chars), {}, utf32);
 }
 
 NdArray read_npy(const std::filesystem::path& path) {

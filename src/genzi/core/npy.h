@@ -59,4 +59,13 @@ NpzArchive parse_npz(std::span<const std::uint8_t> file_bytes, const std::string
 NpzArchive read_npz(const std::filesystem::path& path, std::vector<std::string>* skipped = nullptr);
 void write_npz(const std::filesystem::path& path, const NpzArchive& archive, bool compress = true);  // atomic
 
+// Already serialised .npy members (name without ".npy", bytes), in this order: for members NdArray cannot hold,
+// such as strings. write_npz is this over serialize_npy. Member dates are fixed, so the bytes are reproducible.
+using NpzMembers = std::vector<std::pair<std::string, std::vector<std::uint8_t>>>;
+void write_npz_members(const std::filesystem::path& path, const NpzMembers& members, bool compress = true);  // atomic
+
+// A 0-d numpy unicode array ('<U<n>'), the form np.savez gives a Python str; readable without pickle.
+// Throws genzi::Error (naming `field`) for non-ASCII text.
+std::vector<std::uint8_t> serialize_npy_string(const std::string& text, const std::string& field);
+
 }  // namespace genzi

@@ -205,7 +205,6 @@ void write_npz(const std::filesystem::path& path, const NpzArchive& archive, boo
   std::vector<std::vector<std::uint8_t>> members;
   members.reserve(archive.size());
   for (const auto& [key, array] : archive) {
-    if (key.empty()) throw Error("npz member names must not be empty", {.file = path.string(), .field = "name"});
     try {
       members.push_back(serialize_npy(array));
     } catch (const Error& e) {
@@ -215,6 +214,13 @@ void write_npz(const std::filesystem::path& path, const NpzArchive& archive, boo
       throw Error(e.message(), context);
     }
   }
+  NpzMembers named;
+  std::size_t i = 0;
+  for (const auto& [key, array] : archive) named.emplace_back(key, std::move(members[i++]));
+  write_npz_members(path, named, compress);
+}
+
+void write_npz_members(const std::filesystem::path& path, const NpzMembers& members, bool compress) {
   write_atomically(path, [&](const std::filesystem::path& temp) {
     int code = 0;
     zip_t* raw = zip_open(temp.c_str(), ZIP_CREATE | ZIP_TRUNCATE, &code);
@@ -229,9 +235,8 @@ void write_npz(const std::filesystem::path& path, const NpzArchive& archive, boo
     const auto fail = [&](const std::string& field) {
       throw Error("cannot write zip archive", {.file = path.string(), .field = field, .value = zip_strerror(out.get())});
     };
-    std::size_t i = 0;
-    for (const auto& [key, array] : archive) {
-      const std::vector<std::uint8_t>& bytes = members[i++];
+    for (const auto& [key, bytes] : members) {
+      if (key.empty()) throw Error("npz member names must not be empty", {.file = path.string(), .field = "name"});
       zip_source_t* source = zip_source_buffer(out.get(), bytes.data(), bytes.size(), 0);
       if (source == nullptr) fail(key);
       const zip_int64_t index = zip_file_add(out.get(), (key + ".npy").c_str(), source, ZIP_FL_ENC_UTF_8);
