@@ -1,3 +1,4 @@
+#include "tensor_compare.h"
 #include "genzi/body/body_model.h"
 
 #include <gtest/gtest.h>
@@ -12,6 +13,7 @@
 
 namespace genzi::body {
 namespace {
+using genzi::test::max_abs;
 
 ModelData small_model(at::ScalarType dtype = at::kDouble, bool hands = true) {
   test::SyntheticSpec spec;
@@ -19,7 +21,6 @@ ModelData small_model(at::ScalarType dtype = at::kDouble, bool hands = true) {
   return model_data_from_npz(test::synthetic_model_npz(spec), "synthetic.npz", {.dtype = dtype});
 }
 
-double max_abs(const at::Tensor& a, const at::Tensor& b) { return (a - b).abs().max().item<double>(); }
 
 // A 300-vertex model: one intra-op thread, since OpenMP's per-op fork and join costs more than it saves on
 // tensors this small (and far more on a busy machine: 0.9 s instead of 12-34 s for the gradient check).

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <string>
 
+#include "tensor_compare.h"
 #include "genzi/body/body_model.h"
 #include "genzi/body/export.h"
 #include "genzi/core/atomic_file.h"
@@ -17,6 +18,8 @@
 
 namespace genzi::body {
 namespace {
+using genzi::test::member;
+using genzi::test::max_abs;
 
 namespace fs = std::filesystem;
 
@@ -32,16 +35,6 @@ void run_oracle(const std::string& arguments, const fs::path& dir) {
   command += "' '" + script.string() + "' " + arguments + " > '" + log.string() + "' 2>&1";
   const int status = std::system(command.c_str());
   ASSERT_EQ(status, 0) << command << "\n" << read_file(log);
-}
-
-at::Tensor member(const NpzArchive& archive, const std::string& key) {
-  const auto it = archive.find(key);
-  if (it == archive.end()) throw std::runtime_error("oracle output lacks " + key);
-  return to_tensor(it->second);
-}
-
-double max_abs(const at::Tensor& a, const at::Tensor& b) {
-  return (a.to(at::kDouble) - b.to(at::kDouble)).abs().max().item<double>();
 }
 
 // Each case forwards a handful of bodies: one intra-op thread is faster than two fighting the oracle process

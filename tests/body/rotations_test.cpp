@@ -1,3 +1,4 @@
+#include "tensor_compare.h"
 #include "genzi/body/rotations.h"
 
 #include <gtest/gtest.h>
@@ -10,12 +11,12 @@
 
 namespace genzi::body {
 namespace {
+using genzi::test::max_abs;
 
 at::Tensor mat3(std::initializer_list<double> values) {
   return torch::tensor(std::vector<double>(values), at::kDouble).view({3, 3});
 }
 
-double max_abs(const at::Tensor& a, const at::Tensor& b) { return (a - b).abs().max().item<double>(); }
 
 // Rotation matrices without smplx's 1e-8 shift (which moves the angle by ~1e-8), for exact round trips.
 at::Tensor exact_rotation(const at::Tensor& axis_angle) {

@@ -2,6 +2,7 @@
 // (tests/oracle/vposer_oracle.py; human_body_prior's VPoser v2 is not installable from PyPI) for weights read
 // from a Lightning .ckpt, npz exports with and without the prefix and safetensors, the torch.save reader on
 // views and dtypes, strict loading errors, and gradients.
+#include "tensor_compare.h"
 #include "genzi/body/vposer.h"
 
 #include <gtest/gtest.h>
@@ -24,20 +25,12 @@
 
 namespace genzi::body {
 namespace {
+using genzi::test::member;
+using genzi::test::max_abs;
 
 namespace fs = std::filesystem;
 
 using genzi::test::error_of;
-
-at::Tensor member(const NpzArchive& archive, const std::string& key) {
-  const auto it = archive.find(key);
-  if (it == archive.end()) throw std::runtime_error("oracle output lacks " + key);
-  return to_tensor(it->second);
-}
-
-double max_abs(const at::Tensor& a, const at::Tensor& b) {
-  return (a.to(at::kDouble) - b.to(at::kDouble)).abs().max().item<double>();
-}
 
 // V02_05-shaped random weights (not trained), with the prefix or without.
 std::map<std::string, at::Tensor> random_state_dict(const std::string& prefix, at::ScalarType dtype = at::kFloat) {
