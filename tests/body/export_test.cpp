@@ -9,6 +9,7 @@
 
 #include "genzi/core/atomic_file.h"
 #include "genzi/core/error.h"
+#include "genzi/core/npy.h"
 #include "synthetic_model.h"
 #include "test_paths.h"
 
@@ -79,6 +80,41 @@ TEST(Export, ParamsRoundTripThroughJson) {
   EXPECT_EQ(options.num_pca_comps, 6);
   EXPECT_FALSE(options.flat_hand_mean);
   EXPECT_NO_THROW(BodyModel(model.data(), options).forward(to_body_params(hand, BodyModel(model.data(), options))));
+}
+
+TEST(Export, BlenderAnimationNpzHoldsThe55JointPoseRow) {
+  const auto dir = test::scratch_dir("body_export_blender");
+  const BodyModel model = small_model({.use_pca = false, .flat_hand_mean = true});
+  at::manual_seed(5);
+  BodyParams p;
+  p.global_orient = at::randn({2, 3});
+  p.body_pose = at::randn({2, 63});
+  p.left_hand_pose = at::randn({2, 45});
+  p.right_hand_pose = at::randn({2, 45});
+  p.transl = at::randn({2, 3});
+  const SmplxParams exported = export_params(model, p);
+  write_blender_animation_npz(dir / "anim.npz", exported, 24.0);
+
+  std::vector<std::string> skipped;
+  const NpzArchive back = read_npz(dir / "anim.npz", &skipped);
+  EXPECT_EQ(skipped, std::vector<std::string>{"gender.npy"});  // a string: the core reader names and skips it
+  ASSERT_EQ(back.at("poses").shape, (std::vector<std::int64_t>{2, 165}));
+  EXPECT_EQ(back.at("trans").shape, (std::vector<std::int64_t>{2, 3}));
+  EXPECT_EQ(back.at("betas").shape, std::vector<std::int64_t>{10});
+  EXPECT_DOUBLE_EQ(back.at("mocap_frame_rate").as_double(0), 24.0);
+  const std::vector<double> poses = back.at("poses").to_doubles();
+  // Row 1: global (0..2), body (3..65), jaw/eyes (66..74), left hand (75..119), right hand (120..164).
+  EXPECT_NEAR(poses[165 + 0], exported.global_orient(1, 0), 1e-12);
+  EXPECT_NEAR(poses[165 + 3 + 62], exported.body_pose(1, 62), 1e-12);
+  EXPECT_NEAR(poses[165 + 75], exported.left_hand_pose(1, 0), 1e-12);
+  EXPECT_NEAR(poses[165 + 164], exported.right_hand_pose(1, 44), 1e-12);
+  EXPECT_NEAR(back.at("trans").as_double(3 + 2), exported.transl(1, 2), 1e-12);
+
+  SmplxParams pca = exported;
+  pca.use_pca = true;
+  EXPECT_THROW(write_blender_animation_npz(dir / "bad.npz", pca), Error);
+  EXPECT_THROW(write_blender_animation_npz(dir / "bad.npz", exported, 0.0), Error);
+  EXPECT_FALSE(std::filesystem::exists(dir / "bad.npz"));
 }
 
 TEST(Export, ParamFileErrors) {

@@ -6,6 +6,7 @@
 #include <array>
 #include <charconv>
 #include <cmath>
+#include <iterator>
 #include <cstring>
 #include <nlohmann/json.hpp>
 
@@ -188,18 +189,27 @@ BodyParams to_body_params(const SmplxParams& params, const BodyModel& model) {
   return out;
 }
 
-void write_params_npz(const std::filesystem::path& path, const SmplxParams& params) {
-  const std::string file = path.string();
+// The npz files hold the file convention of export.h; this checks `params` is in it.
+void check_file_convention(const SmplxParams& params, const std::string& file) {
   require(!params.use_pca && params.flat_hand_mean, "npz parameter files hold full axis-angle hands with the mean included",
           {.file = file, .field = "use_pca / flat_hand_mean", .expected = "false / true (use export_params)"});
   require(params.model_type == "smplx", "unknown model type", {.file = file, .field = "model_type", .value = params.model_type, .expected = "smplx"});
   check_gender(params.gender, file);
   check_widths(params, file);
+}
+
+// `rows`, or zeros of `width` columns when the array is absent.
+ParamRows rows_or_zeros(const ParamRows& rows, int64_t batch, int64_t width) {
+  return present(rows) ? rows : ParamRows::Zero(batch, width);
+}
+
+void write_params_npz(const std::filesystem::path& path, const SmplxParams& params) {
+  const std::string file = path.string();
+  check_file_convention(params, file);
   const int64_t batch = params.batch();
   NpzMembers members;
   for (const ArraySpec& spec : kArrays) {
-    const ParamRows& given = params.*spec.member;
-    const ParamRows rows = present(given) ? given : ParamRows::Zero(batch, spec.default_width);
+    const ParamRows rows = rows_or_zeros(params.*spec.member, batch, spec.default_width);
     const std::vector<float> values(rows.data(), rows.data() + rows.size());
     members.emplace_back(spec.name, serialize_npy(NdArray::from_floats({rows.rows(), rows.cols()}, values)));
   }
@@ -207,6 +217,37 @@ void write_params_npz(const std::filesystem::path& path, const SmplxParams& para
   members.emplace_back("model_type", serialize_npy_string(params.model_type, "model_type"));
   // Stored, not deflated, as np.savez writes it.
   write_npz_members(path, members, /*compress=*/false);
+}
+
+void write_blender_animation_npz(const std::filesystem::path& path, const SmplxParams& params, double frame_rate) {
+  const std::string file = path.string();
+  check_file_convention(params, file);
+  require(std::isfinite(frame_rate) && frame_rate > 0, "frame rate must be positive",
+          {.file = file, .field = "mocap_frame_rate", .value = std::to_string(frame_rate), .expected = "> 0"});
+  const int64_t batch = params.batch();
+  // The add-on's pose order: the 55 joints of SMPL-X, 3 axis-angle values each.
+  const ParamRows* parts[] = {&params.global_orient, &params.body_pose, &params.jaw_pose, &params.leye_pose,
+                              &params.reye_pose,     &params.left_hand_pose, &params.right_hand_pose};
+  const int64_t widths[] = {3, kNumBodyJoints * 3, 3, 3, 3, 45, 45};
+  ParamRows poses(batch, kNumJoints * 3);
+  int64_t column = 0;
+  for (std::size_t i = 0; i < std::size(parts); ++i) {
+    poses.middleCols(column, widths[i]) = rows_or_zeros(*parts[i], batch, widths[i]);
+    column += widths[i];
+  }
+  const ParamRows trans = rows_or_zeros(params.transl, batch, 3);
+  const ParamRows betas = rows_or_zeros(params.betas, batch, 10);  // a sequence has one shape: the first row
+  const std::vector<double> pose_values(poses.data(), poses.data() + poses.size());
+  const std::vector<double> trans_values(trans.data(), trans.data() + trans.size());
+  const std::vector<double> beta_values(betas.data(), betas.data() + betas.cols());
+  const double rate[] = {frame_rate};
+  write_npz_members(path,
+                    {{"trans", serialize_npy(NdArray::from_doubles({batch, 3}, trans_values))},
+                     {"gender", serialize_npy_string(params.gender, "gender")},
+                     {"mocap_frame_rate", serialize_npy(NdArray::from_doubles({}, rate))},
+                     {"betas", serialize_npy(NdArray::from_doubles({betas.cols()}, beta_values))},
+                     {"poses", serialize_npy(NdArray::from_doubles({batch, kNumJoints * 3}, pose_values))}},
+                    /*compress=*/false);
 }
 
 void write_params_json(const std::filesystem::path& path, const SmplxParams& params) {

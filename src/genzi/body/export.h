@@ -49,6 +49,12 @@ BodyParams to_body_params(const SmplxParams& params, const BodyModel& model);
 // pickles; np.load(..., allow_pickle=False) reads it). Absent arrays are written as zeros. Atomic.
 void write_params_npz(const std::filesystem::path& path, const SmplxParams& params);
 
+// The SMPL-X Blender add-on's animation npz (its "Add animation" import, AMASS layout), one frame per batch row:
+// trans (N, 3), poses (N, 165) = global_orient | body_pose | jaw | leye | reye | left hand | right hand, betas
+// (num_betas,) from the first row, gender, mocap_frame_rate; float64. Coordinates are those of the parameters
+// (a genzi fit is in the world frame, +z up). Atomic.
+void write_blender_animation_npz(const std::filesystem::path& path, const SmplxParams& params, double frame_rate = 30.0);
+
 // JSON: {"model_type", "gender", "use_pca", "flat_hand_mean", and each array as a list of rows}. Atomic.
 void write_params_json(const std::filesystem::path& path, const SmplxParams& params);
 // Reads that format; an array may also be one flat row. Unknown keys and malformed values are errors.
