@@ -11,20 +11,13 @@
 #include "genzi/core/error.h"
 #include "genzi/core/npy.h"
 #include "synthetic_model.h"
+#include "test_errors.h"
 #include "test_paths.h"
 
 namespace genzi::body {
 namespace {
 
-void expect_error(const std::function<void()>& run, std::initializer_list<std::string> parts) {
-  try {
-    run();
-    ADD_FAILURE() << "no genzi::Error thrown; expected one mentioning " << *parts.begin();
-  } catch (const Error& e) {
-    const std::string what = e.what();
-    for (const std::string& part : parts) EXPECT_NE(what.find(part), std::string::npos) << "'" << what << "' lacks '" << part << "'";
-  }
-}
+using genzi::test::expect_error;
 
 BodyModel small_model(BodyModelOptions options) {
   return BodyModel(model_data_from_npz(test::synthetic_model_npz({}), "synthetic_MALE.npz"), options);

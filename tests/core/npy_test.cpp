@@ -9,6 +9,7 @@
 #include <iterator>
 
 #include "genzi/core/error.h"
+#include "fuzz_inputs.h"
 #include "test_paths.h"
 
 namespace genzi {
@@ -245,21 +246,7 @@ TEST(NdArray, ConvertsHalfPrecisionAndChecksRanges) {
 
 // Seeds must parse; inputs that once crashed the fuzzer must now fail cleanly or parse.
 TEST(Npy, FuzzCorpusAndRegressionsParseOrFailCleanly) {
-  const auto fuzz = test::source_dir() / "fuzz";
-  int seeds = 0;
-  for (const auto& entry : std::filesystem::directory_iterator(fuzz / "corpus/parse_npy")) {
-    EXPECT_NO_THROW(parse_npy(read_bytes(entry.path()), entry.path().string())) << entry.path();
-    ++seeds;
-  }
-  EXPECT_GT(seeds, 0);
-  const auto regressions = fuzz / "regressions/parse_npy";
-  if (!std::filesystem::exists(regressions)) return;
-  for (const auto& entry : std::filesystem::directory_iterator(regressions)) {
-    try {
-      parse_npy(read_bytes(entry.path()), entry.path().string());
-    } catch (const Error&) {
-    }
-  }
+  test::replay_fuzz_inputs("parse_npy", [](std::span<const std::uint8_t> bytes, const std::string& origin) { parse_npy(bytes, origin); });
 }
 
 }  // namespace

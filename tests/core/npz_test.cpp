@@ -9,6 +9,7 @@
 
 #include "genzi/core/error.h"
 #include "genzi/core/npy.h"
+#include "fuzz_inputs.h"
 #include "test_paths.h"
 
 namespace genzi {
@@ -205,21 +206,7 @@ TEST(Npz, MalformedArchivesNameFileAndField) {
 }
 
 TEST(Npz, FuzzCorpusAndRegressionsParseOrFailCleanly) {
-  const auto fuzz = test::source_dir() / "fuzz";
-  int seeds = 0;
-  for (const auto& entry : fs::directory_iterator(fuzz / "corpus/parse_npz")) {
-    EXPECT_NO_THROW(parse_npz(read_bytes(entry.path()), entry.path().string())) << entry.path();
-    ++seeds;
-  }
-  EXPECT_GT(seeds, 0);
-  const auto regressions = fuzz / "regressions/parse_npz";
-  if (!fs::exists(regressions)) return;
-  for (const auto& entry : fs::directory_iterator(regressions)) {
-    try {
-      parse_npz(read_bytes(entry.path()), entry.path().string());
-    } catch (const Error&) {
-    }
-  }
+  test::replay_fuzz_inputs("parse_npz", [](std::span<const std::uint8_t> bytes, const std::string& origin) { parse_npz(bytes, origin); });
 }
 
 }  // namespace

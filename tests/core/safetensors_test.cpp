@@ -10,6 +10,7 @@
 
 #include "genzi/core/atomic_file.h"
 #include "genzi/core/error.h"
+#include "fuzz_inputs.h"
 #include "test_paths.h"
 
 namespace genzi {
@@ -198,21 +199,7 @@ TEST(Safetensors, MalformedHeadersNameTheField) {
 }
 
 TEST(Safetensors, FuzzCorpusAndRegressionsParseOrFailCleanly) {
-  const auto fuzz = test::source_dir() / "fuzz";
-  int seeds = 0;
-  for (const auto& entry : fs::directory_iterator(fuzz / "corpus/safetensors_header")) {
-    EXPECT_NO_THROW(parse_safetensors_header(read_bytes(entry.path()), entry.path().string())) << entry.path();
-    ++seeds;
-  }
-  EXPECT_GT(seeds, 0);
-  const auto regressions = fuzz / "regressions/safetensors_header";
-  if (!fs::exists(regressions)) return;
-  for (const auto& entry : fs::directory_iterator(regressions)) {
-    try {
-      parse_safetensors_header(read_bytes(entry.path()), entry.path().string());
-    } catch (const Error&) {
-    }
-  }
+  test::replay_fuzz_inputs("safetensors_header", [](std::span<const std::uint8_t> bytes, const std::string& origin) { parse_safetensors_header(bytes, origin); });
 }
 
 }  // namespace
