@@ -7,15 +7,10 @@
 #include "genzi/body/lbs.h"
 #include "genzi/body/rotations.h"
 #include "genzi/core/error.h"
+#include "genzi/core/tensor_io.h"
 
 namespace genzi::body {
 namespace {
-
-std::string shape_text(const at::Tensor& t) {
-  std::string out = "(";
-  for (int64_t i = 0; i < t.dim(); ++i) out += (i ? ", " : "") + std::to_string(t.size(i));
-  return out + ")";
-}
 
 std::string tensor_text(const at::Tensor& t) {
   return shape_text(t) + " " + c10::toString(t.scalar_type()) + " on " + t.device().str();

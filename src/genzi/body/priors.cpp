@@ -6,17 +6,12 @@
 #include <vector>
 
 #include "genzi/core/error.h"
+#include "genzi/core/tensor_io.h"
 
 namespace genzi::body {
 namespace {
 
 using Rule = AnglePriorEntry::Rule;
-
-std::string shape_text(const at::Tensor& t) {
-  std::string out = "(";
-  for (int64_t i = 0; i < t.dim(); ++i) out += (i ? ", " : "") + std::to_string(t.size(i));
-  return out + ")";
-}
 
 // (..., 21, 3) or (..., 63) -> (..., 63).
 at::Tensor flat_body_pose(const at::Tensor& body_pose, const char* what) {

@@ -5,15 +5,10 @@
 #include <string>
 
 #include "genzi/core/error.h"
+#include "genzi/core/tensor_io.h"
 
 namespace genzi::body {
 namespace {
-
-std::string shape_text(const at::Tensor& t) {
-  std::string out = "(";
-  for (int64_t i = 0; i < t.dim(); ++i) out += (i ? ", " : "") + std::to_string(t.size(i));
-  return out + ")";
-}
 
 void require_trailing(const at::Tensor& t, std::initializer_list<int64_t> trailing, const char* what, const char* expected) {
   bool ok = t.defined() && t.dim() >= static_cast<int64_t>(trailing.size()) && t.is_floating_point();

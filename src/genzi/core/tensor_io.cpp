@@ -123,4 +123,10 @@ void save_safetensors(const std::filesystem::path& path, const std::map<std::str
   write_safetensors(path, arrays, metadata);
 }
 
+std::string shape_text(const at::Tensor& tensor) {
+  std::string out = "(";
+  for (int64_t i = 0; i < tensor.dim(); ++i) out += (i ? ", " : "") + std::to_string(tensor.size(i));
+  return out + ")";
+}
+
 }  // namespace genzi
