@@ -42,3 +42,57 @@ sdf:
   voxel_size: 0.02             # m
   sign: rays                   # rays (per-piece ray-parity voting, see scene/inside_test.h) | none (unsigned distance)
   sign_reach: 1.0              # m: how far the inside vote looks along each axis
+
+keypoints:
+  score_thresh: 0.25           # reference pose2d.score_thresh: a fitting keypoint counts as detected at this score
+  min_joints: 13               # reference pose2d.min_num_joints: a view is used when this many of the 17 are detected
+
+lift:
+  placement_axes: xz           # reference smplx.rotation_axes
+  placement_angles: [90.0, -90.0]  # reference smplx.rotation_angles (Sketchfab; PROX-S uses [90, 90])
+  num_pca_comps: 12            # reference smplx.num_pca_comps (hand PCA, kept at 0)
+  steps: [400, 400, 400, 400]  # reference optim.steps: sub-stage lengths, both stages
+  weight_decay: 0.01           # reference (PyTorch AdamW default), every parameter group
+  view_count_tau: 3            # reference loss.inpaint_min_views
+  joint2d_rho: 0.2             # reference loss.joint2d_rho (Geman-McClure, normalised coordinates)
+  beta0_weight: 0.5            # reference loss.beta0_weight
+  scene_intersect_thresh: -0.01  # reference (m; PROX-S uses 0)
+  joint3d_rho: 1.0             # reference loss.joint3d_rho
+  learn_view_weights: true     # false: every view weight fixed at 1 (the paper's "w/o VC" ablation)
+  log_every: 50                # reference log_freq
+  self_intersect:
+    max_collisions: 8          # reference (torch-mesh-isect buffer per triangle)
+    sigma: 0.001               # reference DistanceFieldPenetrationLoss sigma (m)
+    linear_max: 1000.0         # reference
+    filter_adjacent_parts: false  # genzi option: SMPLify-X's filter of pairs of the same or adjacent body parts
+  lrs:                         # per sub-stage, reference optim.*_lrs (identical in both stages)
+    transl: [0.01, 0.01, 0.01, 0.01]
+    orient: [0.01, 0.01, 0.01, 0.01]
+    pose: [0.01, 0.01, 0.01, 0.01]
+    betas: [0.01, 0.01, 0.01, 0.01]
+    view_logits: [0.0, 0.01, 0.01, 0.01]  # reference optim.is_lrs: view weights frozen in sub-stage 0
+  weights:                     # 5 knots per term (spec §6.4, §6.6), reference Sketchfab values
+    stage0:
+      view_count: [1, 1, 1, 1, 1]
+      joint2d_torso: [1, 1, 1, 1, 1]
+      joint2d_limb: [1, 1, 1, 1, 1]
+      pose_prior: [0, 0, 0, 1.0e-4, 1.0e-3]
+      betas: [0, 0, 0, 1.0e-3, 0.2]
+      scene_intersect: [1, 0.1, 0.01, 0.1, 1]
+      scene_nocontact: [0, 0, 0, 5, 10]
+      self_intersect: [0, 0, 0, 0, 0]
+      angle: [0, 0, 0, 1, 1]
+      floating: [0, 0, 0, 0, 0]
+      joint3d: [0, 0, 0, 0, 0]
+    stage1:
+      view_count: [1, 1, 1, 1, 1]
+      joint2d_torso: [1, 1, 1, 1, 1]
+      joint2d_limb: [1, 1, 1, 1, 1]
+      pose_prior: [0, 0, 0, 1.0e-4, 1.0e-3]
+      betas: [0, 0, 0, 1.0e-3, 0.2]
+      scene_intersect: [1, 0.1, 0.01, 0.1, 2]
+      scene_nocontact: [0, 0, 0, 5, 10]
+      self_intersect: [0, 0, 0, 1.0e-6, 1.0e-5]
+      angle: [0, 0, 0, 1, 1]
+      floating: [0, 0, 0, 0, 0]
+      joint3d: [0, 0, 0, 0, 0]

@@ -8,3 +8,5 @@ void add_scene_command(CLI::App& app);  // genzi scene info
 void add_views_command(CLI::App& app);  // genzi views
 void add_body_command(CLI::App& app);   // genzi body info | pose | standin
 void add_sdf_command(CLI::App& app);    // genzi sdf
+void add_fit_command(CLI::App& app);    // genzi fit
+void add_bench_command(CLI::App& app);  // genzi bench lift

@@ -19,6 +19,8 @@ int main(int argc, char** argv) {
   add_views_command(app);
   add_sdf_command(app);
   add_body_command(app);
+  add_fit_command(app);
+  add_bench_command(app);
   app.parse_complete_callback([&] { genzi::log::set_level(genzi::log::parse_level(log_level)); });
   try {
     app.parse(argc, argv);

@@ -12,7 +12,7 @@
 namespace genzi::render {
 namespace {
 
-using genzi::test::SceneBuilder;
+using genzi::scene::SceneBuilder;
 
 // A camera on the -y axis looking at the origin; the frame spans x, z in [-half, half] at y = 0.
 geometry::Camera front_camera(double half = 1.0, int size = 64) {

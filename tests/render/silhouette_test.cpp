@@ -11,7 +11,7 @@
 namespace genzi::render {
 namespace {
 
-using genzi::test::SceneBuilder;
+using genzi::scene::SceneBuilder;
 
 int count_set(const Image8& mask) {
   int n = 0;

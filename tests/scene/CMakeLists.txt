@@ -21,7 +21,17 @@ set(GENZI_SCENE_INDEX_TORCH_TESTS
 )
 # --- end ray index, SDF -------------------------------------------------------------------------
 
+# --- scene builder, built-in room ---------------------------------------------------------------
+list(APPEND GENZI_SCENE_INDEX_TESTS
+  builtin_room_test.cpp
+)
+# --- end scene builder, built-in room -----------------------------------------------------------
+
 genzi_test(scene
   SOURCES ${GENZI_SCENE_IMPORT_TESTS} ${GENZI_SCENE_INDEX_TESTS}
   TORCH_SOURCES ${GENZI_SCENE_INDEX_TORCH_TESTS}
 )
+
+# --- scene builder, built-in room (its render check needs the renderer) -------------------------
+target_link_libraries(genzi_scene_tests PRIVATE genzi_render)
+# --- end scene builder, built-in room (render link) ---------------------------------------------

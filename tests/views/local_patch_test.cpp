@@ -14,8 +14,6 @@
 namespace genzi::scene {
 namespace {
 
-using genzi::test::SceneBuilder;
-
 bool cell_contains(const PatchCell& cell, const Eigen::Vector3f& q) {
   const Eigen::Vector3f a = cell.corners[0], b = cell.corners[1], c = cell.corners[2];
   const Eigen::Vector3f n = (b - a).cross(c - a);

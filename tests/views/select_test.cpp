@@ -17,7 +17,7 @@
 namespace genzi::views {
 namespace {
 
-using genzi::test::SceneBuilder;
+using genzi::scene::SceneBuilder;
 
 // What every selection must satisfy: rank order, thresholds, cameras at the right place, and the point visible in
 // every kept view (inside the image, and the rendered depth at its pixel is not in front of it).

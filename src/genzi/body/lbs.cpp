@@ -8,12 +8,15 @@
 
 namespace genzi::body {
 
+// Both as one plain matrix product: einsum lowers these contractions to batched products with copies of the
+// (V, 3, L) directions, several times slower on the CPU.
 at::Tensor blend_shapes(const at::Tensor& coeffs, const at::Tensor& dirs) {
-  return at::einsum("bl,mkl->bmk", {coeffs, dirs});
+  const int64_t components = dirs.size(2);
+  return at::mm(coeffs, dirs.reshape({-1, components}).t()).view({coeffs.size(0), dirs.size(0), 3});
 }
 
 at::Tensor vertices_to_joints(const at::Tensor& regressor, const at::Tensor& vertices) {
-  return at::einsum("bik,ji->bjk", {vertices, regressor});
+  return at::matmul(regressor, vertices);
 }
 
 RigidTransforms batch_rigid_transform(const at::Tensor& rot_mats, const at::Tensor& joints,
@@ -65,14 +68,13 @@ LbsResult lbs(const at::Tensor& shape_coeffs, const at::Tensor& rot_mats, const 
   // 3. Kinematic chain.
   RigidTransforms rigid = batch_rigid_transform(rot_mats, rest_joints, parents);
 
-  // 4. Skinning: blend the 4x4 transforms per vertex, apply them to the corrected rest vertex.
-  const at::Tensor blend = weights.unsqueeze(0).expand({batch, -1, -1});
-  const at::Tensor per_vertex = at::matmul(blend, rigid.relative.view({batch, num_joints, 16})).view({batch, -1, 4, 4});
-  const at::Tensor ones = at::ones({batch, v_posed.size(1), 1}, v_posed.options());
-  const at::Tensor homogeneous = at::cat({v_posed, ones}, 2).unsqueeze(-1);
-  const at::Tensor posed = at::matmul(per_vertex, homogeneous);
+  // 4. Skinning: blend the top 3 rows [R | t] of the transforms per vertex and apply them to the corrected rest
+  // vertex. Done elementwise: a batched matmul of V tiny 3x4 by 4x1 products costs ~20x more on the CPU.
+  const at::Tensor top_rows = rigid.relative.narrow(2, 0, 3).reshape({batch, num_joints, 12});
+  const at::Tensor per_vertex = at::matmul(weights, top_rows).view({batch, -1, 3, 4});  // (B, V, 3, 4)
+  const at::Tensor posed = (per_vertex.narrow(3, 0, 3) * v_posed.unsqueeze(2)).sum(3) + per_vertex.select(3, 3);
 
-  return {.vertices = posed.narrow(2, 0, 3).select(3, 0), .joints = rigid.posed_joints, .rest_joints = rest_joints};
+  return {.vertices = posed, .joints = rigid.posed_joints, .rest_joints = rest_joints};
 }
 
 at::Tensor vertices_to_landmarks(const at::Tensor& vertices, const at::Tensor& faces, const at::Tensor& face_idx,

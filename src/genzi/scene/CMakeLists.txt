@@ -31,8 +31,15 @@ set(GENZI_SCENE_PATCH_SOURCES
 )
 # --- end local surface patch --------------------------------------------------------------------
 
+# --- scene builder, built-in room -------------------------------------------------------------
+set(GENZI_SCENE_BUILDER_SOURCES
+  scene_builder.cpp
+  builtin_room.cpp
+)
+# --- end scene builder, built-in room ---------------------------------------------------------
+
 genzi_module(scene
-  SOURCES ${GENZI_SCENE_IMPORT_SOURCES} ${GENZI_SCENE_INDEX_SOURCES} ${GENZI_SCENE_PATCH_SOURCES}
+  SOURCES ${GENZI_SCENE_IMPORT_SOURCES} ${GENZI_SCENE_INDEX_SOURCES} ${GENZI_SCENE_PATCH_SOURCES} ${GENZI_SCENE_BUILDER_SOURCES}
   TORCH_SOURCES ${GENZI_SCENE_INDEX_TORCH_SOURCES}
   DEPS genzi_core assimp::assimp embree TBB::tbb
 )

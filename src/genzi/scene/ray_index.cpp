@@ -16,22 +16,11 @@
 
 #include "genzi/core/error.h"
 #include "genzi/scene/closest_point_triangle.h"
+#include "genzi/scene/embree_handles.h"
 
 namespace genzi::scene {
 namespace {
 
-struct DeviceDeleter {
-  void operator()(RTCDeviceTy* device) const { rtcReleaseDevice(device); }
-};
-struct SceneDeleter {
-  void operator()(RTCSceneTy* scene) const { rtcReleaseScene(scene); }
-};
-struct GeometryDeleter {
-  void operator()(RTCGeometryTy* geometry) const { rtcReleaseGeometry(geometry); }
-};
-using DeviceHandle = std::unique_ptr<RTCDeviceTy, DeviceDeleter>;
-using SceneHandle = std::unique_ptr<RTCSceneTy, SceneDeleter>;
-using GeometryHandle = std::unique_ptr<RTCGeometryTy, GeometryDeleter>;
 
 const char* error_name(RTCError code) {
   switch (code) {
@@ -59,8 +48,8 @@ struct RayIndex::Impl {
   std::atomic<bool> failed{false};
   std::string first_error;
 
-  DeviceHandle device;
-  SceneHandle scene;
+  EmbreeDevice device;
+  EmbreeScene scene;
   std::vector<const TriangleMesh*> meshes;
 
   static void on_error(void* user, RTCError code, const char* message) {
@@ -93,7 +82,7 @@ struct RayIndex::Impl {
     // position in the input.
     if (mesh.faces.empty()) return;
 
-    GeometryHandle geometry(rtcNewGeometry(device.get(), RTC_GEOMETRY_TYPE_TRIANGLE));
+    EmbreeGeometry geometry(rtcNewGeometry(device.get(), RTC_GEOMETRY_TYPE_TRIANGLE));
     check("geometry creation");
     // Copies into Embree-owned buffers: Embree reads vertices with 16-byte loads and needs padding after the
     // last one, which a std::vector<Vector3f> does not promise.

@@ -1,0 +1,35 @@
+# genzi_lift: blocks of sources, one per part; each part edits only its own block.
+
+# --- terms, schedule, projection, energies ---
+set(GENZI_LIFT_SOURCES
+  terms.cpp schedule.cpp
+)
+set(GENZI_LIFT_TORCH_SOURCES
+  projection.cpp energies.cpp
+)
+# --- end terms, schedule, projection, energies ---
+
+# --- self-penetration ---
+list(APPEND GENZI_LIFT_SOURCES triangle_intersection.cpp self_collision_detect.cpp)
+list(APPEND GENZI_LIFT_TORCH_SOURCES self_penetration.cpp)
+# --- end self-penetration ---
+
+# --- keypoints, fit outputs, overlays ---
+list(APPEND GENZI_LIFT_SOURCES keypoints.cpp skeleton_overlay.cpp)
+list(APPEND GENZI_LIFT_TORCH_SOURCES fit_outputs.cpp)
+# --- end keypoints, fit outputs, overlays ---
+
+# --- the fit ---
+list(APPEND GENZI_LIFT_TORCH_SOURCES fit_options.cpp fit.cpp)
+# --- end the fit ---
+
+# --- synthetic ground-truth benchmark ---
+list(APPEND GENZI_LIFT_SOURCES synthetic_poses.cpp synthetic_observations.cpp synthetic_fullsize.cpp)
+list(APPEND GENZI_LIFT_TORCH_SOURCES synthetic_cases.cpp synthetic_benchmark.cpp)
+# --- end synthetic ground-truth benchmark ---
+
+genzi_module(lift
+  SOURCES ${GENZI_LIFT_SOURCES}
+  TORCH_SOURCES ${GENZI_LIFT_TORCH_SOURCES}
+  DEPS genzi_body genzi_scene genzi_views genzi_render genzi_eval embree
+)

@@ -1,0 +1,94 @@
+#pragma once
+// The lifting ground-truth benchmark (`genzi bench lift`, bench/lift/genzi_lift_synthetic): for every case
+// (synthetic_cases.h) the ground truth's fitting joints are projected into the case's views and corrupted
+// (synthetic_observations.h), then fitted twice from the reference's initial state, with learned view weights
+// and with fixed weights (the "w/o VC" ablation), and scored against the ground truth:
+//   MPJPE and PA-MPJPE on the 22 body joints 0..21, the pelvis error, the outlier AUC (clean views positive, the
+//   learned view weight as the score), non-collision and contact against the case's SDF, and wall time.
+// No diffusion model or pose detector is involved: this isolates the lifting. The fit uses the axis-angle pose
+// space (no VPoser weights are available to it) and the config's schedule, SDF and self-penetration terms.
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "genzi/body/body_model.h"
+#include "genzi/core/config.h"
+#include "genzi/lift/fit.h"
+#include "genzi/lift/synthetic_cases.h"
+#include "genzi/lift/synthetic_observations.h"
+
+namespace genzi::lift {
+
+// The targets the benchmark reports against.
+inline constexpr double kTargetMpjpeMm = 60.0;
+inline constexpr double kTargetAblationRatio = 1.5;  // fixed-weight MPJPE / learned-weight MPJPE
+inline constexpr double kTargetOutlierAuc = 0.9;
+inline constexpr double kTargetNonCollision = 0.98;
+
+struct BenchmarkOptions {
+  std::string body = "standin";           // "standin" | "fullsize" | a path to an SMPL-X-layout npz
+  std::vector<std::string> case_filters;  // substrings of case names; empty: every case
+  std::filesystem::path scenes_dir;       // the third-party scenes (INDEX.md's folder)
+  CorruptionOptions corruption;           // its seed is offset by the case's index
+  bool fixed_weight_ablation = true;      // also fit with fixed view weights
+};
+
+struct FitScore {
+  double mpjpe_mm = 0, pa_mpjpe_mm = 0, pelvis_mm = 0;
+  double non_collision = 0, contact = 0;
+  double seconds = 0;
+  FitTimings timings;
+  std::vector<double> view_weights;  // per fitted view
+  std::optional<std::string> failure;
+};
+
+struct CaseResult {
+  std::string name, prompt, scene, pose, unit;
+  double metres_per_unit = 1;
+  Eigen::Vector3d point_world = Eigen::Vector3d::Zero();
+  Eigen::Vector3d direction_world = Eigen::Vector3d::UnitX();
+  double yaw_from_spec_deg = 0;
+  int views = 0;                      // views the selection gave
+  int fitted_views = 0;               // views that passed the keypoint acceptance
+  std::vector<int> outlier_views;     // view indices (into the selection)
+  std::vector<std::string> outlier_kinds;
+  std::vector<int> fitted_view_ids;   // the view index of each fitted view, in fit order
+  std::optional<double> outlier_auc;  // absent without both clean and outlier fitted views
+  double truth_min_psi = 0, truth_non_collision = 0;
+  FitScore learned;
+  std::optional<FitScore> fixed;
+};
+
+struct BenchmarkSummary {
+  double mean_mpjpe_mm = 0, mean_pa_mpjpe_mm = 0;
+  std::optional<double> mean_mpjpe_mm_fixed_weights, ablation_ratio;
+  std::optional<double> mean_outlier_auc;
+  double min_non_collision = 1;
+  bool mpjpe_met = false, ablation_met = false, auc_met = false, non_collision_met = false;
+};
+
+struct BenchmarkReport {
+  std::string model;  // the body option and what it is
+  int64_t model_vertices = 0;
+  std::vector<CaseResult> cases;
+  BenchmarkSummary summary;
+};
+
+// "standin", "fullsize" (synthetic_fullsize.h) or an npz path, with lift.num_pca_comps hand components.
+body::BodyModel benchmark_body_model(const std::string& body, const Config& config);
+
+// Fits one case's observations with the config's stage-0 options (learned or fixed view weights) and scores it.
+FitScore fit_and_score(const SyntheticCase& c, const SyntheticObservations& observations, const body::BodyModel& model,
+                       const Config& config, bool learn_view_weights, std::vector<int>* fitted_view_ids = nullptr);
+
+BenchmarkReport run_lift_benchmark(const Config& config, const BenchmarkOptions& options);
+
+// The scenes folder when none is given: $GENZI_SCENES_DIR, else ../shared/scenes (the checkout's sibling).
+std::filesystem::path default_scenes_dir();
+
+std::string benchmark_table(const BenchmarkReport& report);  // one line per case and the summary, for terminals
+std::string benchmark_json(const BenchmarkReport& report);  // the report as pretty JSON
+void write_benchmark_json(const std::filesystem::path& path, const BenchmarkReport& report);  // atomic
+
+}  // namespace genzi::lift

@@ -1,0 +1,52 @@
+#pragma once
+// Hand-set ground-truth SMPL-X body poses for the lifting benchmark (bench/lift): sitting, lying on the back,
+// standing, and standing on stairs with one foot a step higher (a normal step and a tall one). Each pose says how
+// it rests on the scene (its anchor rule) so a case can place it contact-correct (synthetic_cases.h).
+//
+// Sign conventions, in SMPL-X's canonical frame (+y up, facing +z, the body's left on +x), checked against the
+// stand-in body's joint positions in tests/lift/synthetic_test.cpp and consistent with the angle prior's sign
+// table (reference-spec §6.5 item 8): hip flexion (thigh forward) is negative x, knee flexion (shin back) is
+// positive x, bringing the left arm down from the T-pose is negative z at the left shoulder (positive z on the
+// right), and bending the left elbow forward is negative y (positive y on the right).
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <array>
+#include <span>
+#include <string_view>
+#include <vector>
+
+#include "genzi/body/vertex_joints.h"
+
+namespace genzi::lift {
+
+// Which part of the body rests on the anchor point's surface, and how the body is turned there.
+enum class PoseAnchor {
+  seat,  // upright; the buttocks on a seat, the pelvis joint above the point; faces the anchor direction
+  back,  // on the back; the pelvis above the point, the head towards the anchor direction
+  feet,  // upright; the reference joints' mean above the point; faces the anchor direction
+};
+std::string_view pose_anchor_name(PoseAnchor anchor);  // "seat" | "back" | "feet"
+
+struct SyntheticPose {
+  std::string_view name;
+  std::string_view description;
+  PoseAnchor anchor = PoseAnchor::feet;
+  // The joints whose mean horizontal position goes over the anchor point (SMPL-X joint ids).
+  std::vector<int> reference_joints;
+  std::array<Eigen::Vector3d, body::kNumBodyJoints> body_pose{};  // axis-angle of joints 1..21 (SMPL-X order)
+
+  std::vector<double> body_pose_flat() const;  // the 63 numbers, joint 1 first
+};
+
+// sit, lie_back, stand, stand_stairs, stand_high_step (in that order).
+std::span<const SyntheticPose> synthetic_poses();
+// Throws genzi::Error (field "pose") for an unknown name.
+const SyntheticPose& synthetic_pose(std::string_view name);
+
+// The global orientation that turns the canonical body into the world (+z up) for an anchor: `direction` is the
+// facing (seat, feet) or the head's direction (back). Only its horizontal part counts; throws genzi::Error when
+// that part is (nearly) zero.
+Eigen::Matrix3d anchor_orientation(PoseAnchor anchor, const Eigen::Vector3d& direction_world);
+
+}  // namespace genzi::lift
