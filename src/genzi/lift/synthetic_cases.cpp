@@ -43,7 +43,7 @@ std::vector<SyntheticCaseSpec> all_specs() {
   specs.push_back(room_case("room_chair_sit", "sit on the chair", "chair_seat", "sit", "stand"));
   specs.push_back(room_case("room_bed_lie", "lie on the bed", "bed_top", "lie_back", "sit", true));
   specs.push_back(room_case("room_stairs_stand", "climb the stairs", "stairs_step1", "stand_stairs", "sit", false, 0.17));
-  // Third-party scenes (/work/shared/scenes/INDEX.md); points and directions in file coordinates (y up).
+  // Third-party scenes (../shared/scenes/INDEX.md beside the checkout); points and directions in file coordinates (y up).
   specs.push_back({"fzk_armchair_sit", "sit in the armchair", "fzk_haus/fzk_haus.glb", "sit", {10.84, 0.42, -2.53},
                    {-1, 0, 0}, "stand", 0});
   specs.push_back({"fzk_bed_lie", "lie on the double bed", "fzk_haus/fzk_haus.glb", "lie_back", {8.67, 0.50, -7.67},
