@@ -96,3 +96,18 @@ lift:
       angle: [0, 0, 0, 1, 1]
       floating: [0, 0, 0, 0, 0]
       joint3d: [0, 0, 0, 0, 0]
+
+generate:
+  inpaints_per_view: [4, 2]    # reference vlm.inpaints_per_view: hypotheses per stage (stage 0, stage 1)
+  keep_fraction: 0.5           # reference: the best int(0.5 N) stage-0 fits are refined (N = 1 keeps none)
+  dilate_size: 11              # reference vlm.dilate_size[1]: ones kernel for the stage-1 prior masks (pixels)
+  dilate_iterations: 8         # reference vlm.dilate_iterations[1]
+  ranking: fit                 # fit: genzi's fallback (2D-fit error + physical plausibility); clip needs a CLIP model (later)
+  contact_thresh: 0.0          # reference eval: a vertex with SDF <= this counts as contact (m)
+
+imagine:
+  template:
+    name: ""                   # force a template by name ("" = choose from the prompt)
+    noise_sigma: 0.01          # keypoint jitter, of the image size
+    dropout_fraction: 0.05     # of all keypoints
+    outlier_view_fraction: 0.2 # inconsistent views (decoy pose, mirrored or shifted skeleton)

@@ -13,6 +13,7 @@ packages=(
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   clang libclang-rt-14-dev
   python3-venv python3-numpy python3-pip
+  chromium  # headless browser: tests/export/report_html_test.cpp loads report.html and checks its images load
 )
 
 sudo_cmd=()

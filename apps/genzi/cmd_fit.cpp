@@ -23,9 +23,7 @@
 #include "cli_common.h"
 #include "commands.h"
 #include "genzi/body/body_model.h"
-#include "genzi/body/initial_state.h"
 #include "genzi/body/model_data.h"
-#include "genzi/body/rotations.h"
 #include "genzi/body/standin.h"
 #include "genzi/body/vposer.h"
 #include "genzi/core/atomic_file.h"
@@ -33,8 +31,8 @@
 #include "genzi/core/log.h"
 #include "genzi/lift/fit.h"
 #include "genzi/lift/fit_outputs.h"
+#include "genzi/lift/fit_setup.h"
 #include "genzi/lift/keypoints.h"
-#include "genzi/lift/skeleton_overlay.h"
 #include "genzi/render/renderer.h"
 #include "genzi/scene/import.h"
 #include "genzi/scene/prox_sdf.h"
@@ -151,107 +149,6 @@ FitContext load_context(const FitArgs& args) {
                     std::move(description), std::move(vposer), std::move(sdf), std::move(init)};
 }
 
-// The reference's start (spec 2.5): halfway between the mean eye and the interaction point.
-lift::FitState initial_state(const FitContext& c) {
-  if (c.init) return *c.init;
-  Eigen::Vector3d mean_eye = Eigen::Vector3d::Zero();
-  for (const views::View& view : c.views.views) mean_eye += view.camera.eye;
-  mean_eye /= double(c.views.views.size());
-  const std::vector<double> angles = c.config.numbers("lift.placement_angles");
-  const Eigen::Matrix3d r0 = body::placement_rotation(c.config.text("lift.placement_axes"), angles);
-  return lift::FitState::initial(0.5 * (mean_eye + c.views.point_world), r0,
-                                 c.vposer ? body::PoseSpace::vposer : body::PoseSpace::axis_angle, c.model.options().num_betas);
-}
-
-// The 3D joints of a prior state (spec 6.2: joints3d_init, the target of the joint3d term), posed as the fit
-// poses it: 6D orientation, VPoser-decoded or axis-angle body pose, mean hands.
-at::Tensor prior_joints(const FitContext& c, const lift::FitState& state) {
-  torch::NoGradGuard no_grad;
-  const at::TensorOptions to = c.model.data().v_template.options();
-  const auto row = [&](std::vector<double> values) {
-    const auto n = int64_t(values.size());
-    return torch::tensor(values, torch::kDouble).reshape({1, n}).to(to);
-  };
-  const Eigen::Vector3d& t = state.transl;
-  body::BodyParams params;
-  params.transl = row({t.x(), t.y(), t.z()});
-  params.global_orient = body::matrix_to_axis_angle(
-      body::rotation_6d_to_matrix(row({state.global_orient_6d.begin(), state.global_orient_6d.end()})));
-  params.body_pose = c.vposer ? c.vposer->decode(row(state.pose)).pose_body.reshape({1, body::kVposerPoseDim}) : row(state.pose);
-  params.betas = row(state.betas);
-  return c.model.forward(params).joints[0];
-}
-
-struct Selection {
-  std::vector<lift::ViewTargets> targets;  // accepted, in views.json order
-  std::vector<geometry::Camera> cameras;
-  std::vector<int> dropped;
-};
-
-Selection select_views(const FitContext& c, const body::KeypointLayout& layout, const lift::KeypointHypothesis& hypothesis,
-                       const std::string& keypoints_file) {
-  std::map<int, const views::View*> by_id;
-  for (const views::View& view : c.views.views) by_id[view.id] = &view;
-  const lift::AcceptanceRule rule{.score_thresh = c.config.number("keypoints.score_thresh"),
-                                  .min_joints = c.config.integer("keypoints.min_joints")};
-  std::map<int, lift::ViewTargets> accepted;
-  Selection s;
-  for (const lift::ViewKeypoints& keypoints : hypothesis.views) {
-    const auto found = by_id.find(keypoints.view);
-    require(found != by_id.end(), "keypoints for a view that views.json does not have",
-            {.file = keypoints_file, .field = "hypothesis " + std::to_string(hypothesis.id),
-             .value = "view " + std::to_string(keypoints.view), .expected = "a view id of views.json"});
-    const lift::ViewTargets targets = lift::fit_targets(layout, keypoints, found->second->camera.width);
-    if (lift::accept_view(targets, rule)) {
-      accepted.emplace(keypoints.view, targets);
-    } else {
-      s.dropped.push_back(keypoints.view);
-    }
-  }
-  for (const views::View& view : c.views.views) {
-    const auto it = accepted.find(view.id);
-    if (it == accepted.end()) continue;
-    s.targets.push_back(it->second);
-    s.cameras.push_back(view.camera);
-  }
-  return s;
-}
-
-std::vector<Eigen::Vector3d> kinematic_joints(const lift::BodyFit& fit, int64_t count) {
-  const at::Tensor joints = fit.joints.to(torch::kDouble).contiguous();
-  const auto a = joints.accessor<double, 2>();
-  std::vector<Eigen::Vector3d> out;
-  for (int64_t j = 0; j < count; ++j) out.emplace_back(a[j][0], a[j][1], a[j][2]);
-  return out;
-}
-
-scene::TriangleMesh body_mesh(const lift::BodyFit& fit, const body::BodyModel& model) {
-  const at::Tensor vertices = fit.vertices.to(torch::kFloat).contiguous();
-  const at::Tensor faces = model.faces().to(torch::kInt64).contiguous();
-  const auto v = vertices.accessor<float, 2>();
-  const auto f = faces.accessor<int64_t, 2>();
-  scene::TriangleMesh mesh;
-  for (int64_t i = 0; i < vertices.size(0); ++i) mesh.positions.emplace_back(v[i][0], v[i][1], v[i][2]);
-  for (int64_t i = 0; i < faces.size(0); ++i) {
-    mesh.faces.push_back({std::uint32_t(f[i][0]), std::uint32_t(f[i][1]), std::uint32_t(f[i][2])});
-  }
-  return mesh;
-}
-
-void write_overlays(const FitContext& c, const fs::path& dir, const Selection& s, const lift::BodyFit& fit) {
-  const render::Renderer renderer(*c.scene_index, {render::Appearance::of_scene(*c.scene)});
-  const scene::TriangleMesh mesh = body_mesh(fit, c.model);
-  const scene::RayIndex body(mesh);
-  std::vector<lift::OverlayView> overlays;
-  for (std::size_t i = 0; i < s.targets.size(); ++i) {
-    overlays.push_back({.view = s.targets[i].view, .camera = s.cameras[i], .targets = &s.targets[i],
-                        .target_scale = double(s.cameras[i].width), .weight = fit.view_weights[i]});
-  }
-  const std::vector<int64_t>& parents = c.model.data().parent_list;
-  const std::vector<Eigen::Vector3d> joints = kinematic_joints(fit, int64_t(parents.size()));
-  lift::write_skeleton_overlays(dir, renderer, &body, render::RenderSettings::from_config(c.config), overlays, joints, parents);
-}
-
 // Files of an earlier run that this one might not replace.
 void remove_stale_outputs(const fs::path& dir) {
   std::error_code ignored;
@@ -274,7 +171,7 @@ json id_list(const std::vector<int>& ids) { return json(ids); }
 // Fits one hypothesis into `dir`; returns its summary entry.
 json fit_hypothesis(const FitContext& c, const FitArgs& args, const body::KeypointLayout& layout,
                     const lift::KeypointHypothesis& hypothesis, const fs::path& dir) {
-  const Selection s = select_views(c, layout, hypothesis, args.keypoints_file);
+  const lift::AcceptedViews s = lift::accept_views(c.views, layout, hypothesis, lift::acceptance_rule(c.config), args.keypoints_file);
   json summary = {{"id", hypothesis.id}, {"dir", dir.string()}, {"dropped_views", id_list(s.dropped)}};
   if (!s.dropped.empty()) {
     std::string list;
@@ -300,15 +197,19 @@ json fit_hypothesis(const FitContext& c, const FitArgs& args, const body::Keypoi
   input.cameras = s.cameras;
   input.targets = s.targets;
   input.sdf = c.sdf ? &*c.sdf : nullptr;
-  input.init = initial_state(c);
-  if (c.init) input.joints3d_init = prior_joints(c, *c.init);
+  const body::Vposer* vposer = c.vposer ? &*c.vposer : nullptr;
+  input.init = c.init ? *c.init
+                      : lift::reference_start(c.views, c.config, vposer ? body::PoseSpace::vposer : body::PoseSpace::axis_angle,
+                                              c.model.options().num_betas);
+  if (c.init) input.joints3d_init = lift::state_body(c.model, vposer, *c.init).joints[0];
   input.interaction_point = c.views.point_world;
   const lift::BodyFit fit = lift::fit_body(input, lift::FitOptions::from_config(c.config, args.stage));
 
   remove_stale_outputs(dir);
   const lift::FitRunInfo info{.hypothesis = hypothesis.id, .stage = args.stage, .body_model = c.body_description,
                               .fixed_view_weights = !c.config.flag("lift.learn_view_weights")};
-  write_overlays(c, dir, s, fit);
+  const render::Renderer renderer(*c.scene_index, {render::Appearance::of_scene(*c.scene)});
+  lift::write_fit_overlays(dir, renderer, render::RenderSettings::from_config(c.config), s, fit, c.model);
   lift::write_fit_outputs(dir, c.model, fit, info);
   summary["status"] = fit.failure ? "failed" : "fitted";
   summary["message"] = fit.failure ? json(*fit.failure) : json(nullptr);

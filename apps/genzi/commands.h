@@ -10,3 +10,5 @@ void add_body_command(CLI::App& app);   // genzi body info | pose | standin
 void add_sdf_command(CLI::App& app);    // genzi sdf
 void add_fit_command(CLI::App& app);    // genzi fit
 void add_bench_command(CLI::App& app);  // genzi bench lift
+void add_generate_command(CLI::App& app);  // genzi generate
+void add_demo_command(CLI::App& app);      // genzi demo

@@ -25,6 +25,10 @@ list(APPEND GENZI_LIFT_TEST_TORCH_SOURCES fit_outputs_test.cpp fit_command_test.
 list(APPEND GENZI_LIFT_TEST_TORCH_SOURCES fit_test.cpp)
 # --- end the fit ---
 
+# --- placement ---
+list(APPEND GENZI_LIFT_TEST_TORCH_SOURCES placement_test.cpp)
+# --- end placement ---
+
 # --- synthetic ground-truth benchmark ---
 list(APPEND GENZI_LIFT_TEST_TORCH_SOURCES synthetic_test.cpp)
 # --- end synthetic ground-truth benchmark ---

@@ -12,6 +12,7 @@
 
 #include "../body/synthetic_model.h"
 #include "commands.h"
+#include "test_command.h"
 #include "genzi/body/body_model.h"
 #include "genzi/body/initial_state.h"
 #include "genzi/core/atomic_file.h"
@@ -29,13 +30,7 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-void run(std::vector<std::string> args) {
-  CLI::App app;
-  add_fit_command(app);
-  args.insert(args.begin(), "fit");
-  std::reverse(args.begin(), args.end());  // CLI11 takes the arguments in reverse order
-  app.parse(args);
-}
+void run(std::vector<std::string> args) { test::run_command(add_fit_command, "fit", std::move(args)); }
 
 // A 4 x 4 m floor and a 0.4 m stool whose seat (z = 0.45) holds the interaction point.
 constexpr const char* kSceneObj = R"(v -2 -2 0

@@ -35,15 +35,15 @@ const body::BodyModel& standin() {
   return model;
 }
 
-Eigen::Vector3d joint(const GroundTruthBody& body, int64_t index) { return body.joints.row(index).transpose(); }
+Eigen::Vector3d joint(const PosedBody& body, int64_t index) { return body.joints.row(index).transpose(); }
 
 // Canonical frame (identity orientation): +y up, facing +z, the body's left on +x.
-GroundTruthBody canonical(const std::string& pose) {
+PosedBody canonical(const std::string& pose) {
   return pose_body(standin(), pose, Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero());
 }
 
 TEST(SyntheticPoses, SittingFlexesHipsForwardAndKneesDownWithFeetFlat) {
-  const GroundTruthBody body = canonical("sit");
+  const PosedBody body = canonical("sit");
   for (int side = 0; side < 2; ++side) {
     const int hip = 1 + side, knee = 4 + side, ankle = 7 + side;
     EXPECT_GT(joint(body, knee).z() - joint(body, hip).z(), 0.3) << "thigh forward";
@@ -60,7 +60,7 @@ TEST(SyntheticPoses, SittingFlexesHipsForwardAndKneesDownWithFeetFlat) {
 }
 
 TEST(SyntheticPoses, StandingArmsHangDownAtTheSides) {
-  const GroundTruthBody body = canonical("stand");
+  const PosedBody body = canonical("stand");
   EXPECT_LT(joint(body, 20).y(), joint(body, 16).y() - 0.4);  // left wrist below the left shoulder
   EXPECT_LT(joint(body, 21).y(), joint(body, 17).y() - 0.4);
   EXPECT_GT(joint(body, 20).x(), 0.1);  // the left hand stays on the left
@@ -69,7 +69,7 @@ TEST(SyntheticPoses, StandingArmsHangDownAtTheSides) {
 }
 
 TEST(SyntheticPoses, StairsPoseLiftsTheLeftFootOneStepUpAndForward) {
-  const GroundTruthBody body = canonical("stand_stairs");
+  const PosedBody body = canonical("stand_stairs");
   const Eigen::Vector3d step = joint(body, 7) - joint(body, 8);
   EXPECT_NEAR(step.y(), 0.17, 0.03);
   EXPECT_NEAR(step.z(), 0.32, 0.04);
@@ -78,7 +78,7 @@ TEST(SyntheticPoses, StairsPoseLiftsTheLeftFootOneStepUpAndForward) {
 }
 
 TEST(SyntheticPoses, HighStepPoseLiftsTheLeftFootHigherAndFurther) {
-  const GroundTruthBody body = canonical("stand_high_step");
+  const PosedBody body = canonical("stand_high_step");
   const Eigen::Vector3d step = joint(body, 7) - joint(body, 8);
   EXPECT_NEAR(step.y(), 0.37, 0.04);
   EXPECT_NEAR(step.z(), 0.50, 0.06);
@@ -104,7 +104,7 @@ TEST(SyntheticCases, BuiltInRoomGroundTruthIsContactCorrectAndPenetrationFree) {
   for (const SyntheticCaseSpec& spec : select_case_specs({"room_"})) {
     SCOPED_TRACE(spec.name);
     const SyntheticCase c = build_case(spec, standin(), config, "");
-    const eval::PhysicalMetrics m = eval::physical_metrics(c.sdf, c.truth.vertices);
+    const eval::PhysicalMetrics m = eval::physical_metrics(c.sdf, c.truth.body.vertices);
     EXPECT_GE(m.non_collision, 0.99);
     EXPECT_GE(m.min_psi, 0.0);
     EXPECT_LE(m.min_psi, 0.02);
@@ -133,7 +133,7 @@ std::vector<geometry::Camera> ring_of_cameras(int count) {
 }
 
 FitJoints standing_joints(double shift) {
-  const GroundTruthBody body =
+  const PosedBody body =
       pose_body(standin(), "stand", anchor_orientation(PoseAnchor::feet, Eigen::Vector3d::UnitX()), {shift, 0, 1.2});
   return body.fit_joints;
 }
@@ -239,7 +239,7 @@ TEST(SyntheticBenchmark, CleanRoomCaseFitsWithinFifteenMillimetres) {
   std::vector<geometry::Camera> cameras;
   for (const views::View& view : c.views) cameras.push_back(view.camera);
   const SyntheticObservations clean =
-      synthesize_observations(cameras, c.truth.fit_joints, c.decoy_joints, CorruptionOptions::clean());
+      synthesize_observations(cameras, c.truth.body.fit_joints, c.decoy_joints, CorruptionOptions::clean());
   const FitScore score = fit_and_score(c, clean, standin(), config, true);
   EXPECT_FALSE(score.failure.has_value());
   EXPECT_LE(score.mpjpe_mm, 15.0) << "PA-MPJPE " << score.pa_mpjpe_mm << " mm, pelvis " << score.pelvis_mm << " mm";

@@ -7,6 +7,7 @@
 #include <filesystem>
 
 #include "commands.h"
+#include "test_command.h"
 #include "genzi/core/atomic_file.h"
 #include "genzi/core/error.h"
 #include "genzi/core/image.h"
@@ -20,13 +21,7 @@ namespace {
 namespace fs = std::filesystem;
 
 // Runs `genzi views ARGS...`; genzi::Error propagates as it would to main().
-void run(std::vector<std::string> args) {
-  CLI::App app;
-  add_views_command(app);
-  args.insert(args.begin(), "views");
-  std::reverse(args.begin(), args.end());  // CLI11 takes the arguments in reverse order
-  app.parse(args);
-}
+void run(std::vector<std::string> args) { test::run_command(add_views_command, "views", std::move(args)); }
 
 fs::path house() { return genzi::test::shared_dir() / "scenes" / "fzk_haus" / "fzk_haus.glb"; }
 

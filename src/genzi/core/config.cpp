@@ -1,5 +1,7 @@
 #include "genzi/core/config.h"
 
+#include "genzi/core/builtin_configs.h"
+
 #include <yaml-cpp/yaml.h>
 
 #include <sstream>
@@ -9,7 +11,6 @@
 
 namespace genzi {
 
-extern const std::string_view default_config_yaml;
 
 namespace {
 

@@ -20,8 +20,12 @@ list(APPEND GENZI_LIFT_TORCH_SOURCES fit_outputs.cpp)
 # --- end keypoints, fit outputs, overlays ---
 
 # --- the fit ---
-list(APPEND GENZI_LIFT_TORCH_SOURCES fit_options.cpp fit.cpp)
+list(APPEND GENZI_LIFT_TORCH_SOURCES fit_options.cpp fit.cpp fit_setup.cpp)
 # --- end the fit ---
+
+# --- placement ---
+list(APPEND GENZI_LIFT_TORCH_SOURCES placement.cpp)
+# --- end placement ---
 
 # --- synthetic ground-truth benchmark ---
 list(APPEND GENZI_LIFT_SOURCES synthetic_poses.cpp synthetic_observations.cpp synthetic_fullsize.cpp)

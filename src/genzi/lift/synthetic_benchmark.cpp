@@ -131,7 +131,7 @@ FitScore fit_and_score(const SyntheticCase& c, const SyntheticObservations& obse
   const BodyFit fit = fit_body(input, options);
   FitScore score;
   score.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  const eval::Joints estimate = body_joints(fit.joints), truth = body_joints(c.truth.joints);
+  const eval::Joints estimate = body_joints(fit.joints), truth = body_joints(c.truth.body.joints);
   score.mpjpe_mm = 1000 * eval::mpjpe(estimate, truth);
   score.pa_mpjpe_mm = 1000 * eval::pa_mpjpe(estimate, truth);
   score.pelvis_mm = 1000 * eval::root_error(estimate, truth);
@@ -163,7 +163,7 @@ BenchmarkReport run_lift_benchmark(const Config& config, const BenchmarkOptions&
           std::vector<geometry::Camera> cameras;
           for (const views::View& view : c.views) cameras.push_back(view.camera);
           return cameras;
-        }(), c.truth.fit_joints, c.decoy_joints, corruption);
+        }(), c.truth.body.fit_joints, c.decoy_joints, corruption);
 
     CaseResult r;
     r.name = spec.name;
@@ -173,14 +173,14 @@ BenchmarkReport run_lift_benchmark(const Config& config, const BenchmarkOptions&
     r.unit = c.unit;
     r.metres_per_unit = c.metres_per_unit;
     r.point_world = c.point_world;
-    r.direction_world = c.direction_world;
-    r.yaw_from_spec_deg = c.yaw_from_spec_deg;
+    r.direction_world = c.truth.direction;
+    r.yaw_from_spec_deg = c.truth.yaw_from_hint_deg;
     r.views = int(c.views.size());
     r.outlier_views = observations.outlier_views;
     for (int v : observations.outlier_views)
       r.outlier_kinds.emplace_back(outlier_kind_name(observations.outlier_kind[std::size_t(v)]));
-    r.truth_min_psi = c.placement.min_psi;
-    r.truth_non_collision = c.placement.non_collision;
+    r.truth_min_psi = c.truth.metrics.min_psi;
+    r.truth_non_collision = c.truth.metrics.non_collision;
 
     log::info(fmt::format("[{}/{}] {}: fitting {} views ({} outliers), learned view weights", k + 1, specs.size(),
                           spec.name, r.views, r.outlier_views.size()));

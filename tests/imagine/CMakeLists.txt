@@ -1,0 +1,16 @@
+# genzi_imagine_tests: blocks per part.
+
+# --- interaction templates ---
+set(GENZI_IMAGINE_TEST_SOURCES interaction_templates_test.cpp)
+set(GENZI_IMAGINE_TEST_TORCH_SOURCES pose_library_test.cpp)
+# --- end interaction templates ---
+
+# --- template source ---
+list(APPEND GENZI_IMAGINE_TEST_TORCH_SOURCES template_source_test.cpp)
+list(APPEND GENZI_IMAGINE_TEST_SOURCES ascent_direction_test.cpp)
+# --- end template source ---
+
+genzi_test(imagine
+  SOURCES ${GENZI_IMAGINE_TEST_SOURCES}
+  TORCH_SOURCES ${GENZI_IMAGINE_TEST_TORCH_SOURCES}
+)
