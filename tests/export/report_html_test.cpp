@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "genzi/core/atomic_file.h"
+#include "test_browser.h"
 #include "test_errors.h"
 #include "test_paths.h"
 
@@ -222,42 +223,6 @@ TEST(ReportHtml, WritesThePageAtomically) {
 
 // --- a real browser ---
 
-std::string find_chromium() {
-  const char* path_env = std::getenv("PATH");
-  std::istringstream dirs(path_env == nullptr ? "/usr/bin" : path_env);
-  for (std::string dir; std::getline(dirs, dir, ':');)
-    for (const char* name : {"chromium", "chromium-browser"})
-      if (!dir.empty() && fs::exists(fs::path(dir) / name)) return (fs::path(dir) / name).string();
-  return "";
-}
-
-std::string file_url(const fs::path& path) {
-  std::string url = "file://";
-  for (const char c : fs::absolute(path).string()) {
-    if (c == ' ') url += "%20";
-    else url += c;
-  }
-  return url;
-}
-
-std::string quoted(const std::string& text) { return "'" + text + "'"; }
-
-// Runs headless chromium on a page; returns the dumped DOM (after the load event) and, if asked, a screenshot.
-std::string run_chromium(const std::string& chromium, const fs::path& page, const fs::path& work,
-                         const fs::path& screenshot = {}) {
-  const fs::path dom = work / (page.stem().string() + ".dom.html");
-  std::string command = "timeout 120 " + quoted(chromium) +
-                        " --headless --no-sandbox --disable-gpu --disable-dev-shm-usage --hide-scrollbars"
-                        " --no-first-run --window-size=1200,2000 --user-data-dir=" +
-                        quoted((work / ("profile-" + page.stem().string())).string());
-  if (!screenshot.empty()) command += " --screenshot=" + quoted(screenshot.string());
-  command += " --dump-dom " + quoted(file_url(page)) + " > " + quoted(dom.string()) + " 2> " +
-             quoted((work / (page.stem().string() + ".log")).string());
-  const int rc = std::system(command.c_str());
-  EXPECT_EQ(rc, 0) << command << "\n" << (fs::exists(work / (page.stem().string() + ".log")) ? read_file(work / (page.stem().string() + ".log")) : "");
-  return fs::exists(dom) ? read_file(dom) : "";
-}
-
 void write_png(const fs::path& path, const cv::Scalar& colour) {
   fs::create_directories(path.parent_path());
   cv::Mat image(120, 160, CV_8UC3, colour);
@@ -266,7 +231,7 @@ void write_png(const fs::path& path, const cv::Scalar& colour) {
 }
 
 TEST(ReportHtmlBrowser, ChromiumLoadsEveryImageAndFlagsAMissingOne) {
-  const std::string chromium = find_chromium();
+  const std::string chromium = test::find_chromium();
   if (chromium.empty()) GTEST_SKIP() << "chromium is not installed (scripts/install-deps.sh installs it)";
 
   const fs::path dir = test::scratch_dir("report_html_browser");
@@ -282,7 +247,7 @@ TEST(ReportHtmlBrowser, ChromiumLoadsEveryImageAndFlagsAMissingOne) {
   write_report_html(dir / "broken.html", broken);
 
   const fs::path screenshot = dir / "report.png";
-  const std::string dom = run_chromium(chromium, dir / "report.html", dir, screenshot);
+  const std::string dom = test::run_chromium(chromium, dir / "report.html", dir, screenshot);
   EXPECT_NE(dom.find("data-images=\"ok\""), std::string::npos) << dom.substr(0, 2000);
   EXPECT_EQ(dom.find("data-errors"), std::string::npos);
 
@@ -295,7 +260,7 @@ TEST(ReportHtmlBrowser, ChromiumLoadsEveryImageAndFlagsAMissingOne) {
   cv::minMaxLoc(grey, &low, &high);
   EXPECT_GT(high - low, 100.0) << "the screenshot is (nearly) one colour";
 
-  const std::string broken_dom = run_chromium(chromium, dir / "broken.html", dir);
+  const std::string broken_dom = test::run_chromium(chromium, dir / "broken.html", dir);
   EXPECT_NE(broken_dom.find("data-images=\"broken: 1\""), std::string::npos) << broken_dom.substr(0, 2000);
   EXPECT_EQ(broken_dom.find("data-errors"), std::string::npos);
 }

@@ -11,6 +11,7 @@
 #include "genzi/core/npy.h"
 #include "genzi/scene/builtin_room.h"
 #include "genzi/scene/import.h"
+#include "test_browser.h"
 #include "test_errors.h"
 #include "test_paths.h"
 
@@ -27,6 +28,14 @@ Config light_config() {
   config.set("views.max_views", "4");
   // The demo's 3 cm voxels blur the armchair's armrests into the seat; the reference's 2 cm keep them apart.
   config.set("sdf.voxel_size", "0.02");
+  return config;
+}
+
+// For the house's furniture: the fit from the reference's start needs more of the schedule than the demo gives it.
+Config scene_config() {
+  Config config = light_config();
+  config.set("views.max_views", "6");
+  config.set("lift.steps", "[150, 150, 150, 200]");
   return config;
 }
 
@@ -58,7 +67,7 @@ void expect_plausible(const SceneCase& c, const std::string& name) {
   request.prompt = c.prompt;
   request.point_file = c.point_file;
   request.out_dir = test::scratch_dir(name);
-  request.config = light_config();
+  request.config = scene_config();
   const GenerateSummary summary = generate(request);
   ASSERT_EQ(summary.status, "complete") << summary.message;
   ASSERT_GE(summary.results, 1);
@@ -72,14 +81,26 @@ void expect_plausible(const SceneCase& c, const std::string& name) {
   EXPECT_TRUE(fs::exists(request.out_dir / "config.yaml"));
   EXPECT_TRUE(fs::exists(request.out_dir / "views" / "views.json"));
 
+  // The run's own report, in a real browser: it loads, and every image it shows (views, hypotheses, overlays,
+  // result renders) is there.
+  const std::string chromium = test::find_chromium();
+  if (chromium.empty()) {
+    ADD_FAILURE() << "chromium is not installed (scripts/install-deps.sh installs it)";
+  } else {
+    const std::string dom = test::run_chromium(chromium, request.out_dir / "report.html", request.out_dir);
+    EXPECT_NE(dom.find("data-images=\"ok\""), std::string::npos) << dom.substr(0, 400);
+    EXPECT_EQ(dom.find("data-errors"), std::string::npos);
+    EXPECT_NE(dom.find("results/rank_00/render_000.png"), std::string::npos);
+  }
+
   const fs::path best = request.out_dir / "results" / "rank_00";
   expect_loadable_result(best);
   const json metrics = read_json(best / "metrics.json");
   EXPECT_GE(metrics["non_collision"].get<double>(), 0.97) << metrics.dump();
   EXPECT_LE(metrics["min_psi"].get<double>(), 0.02) << "no vertex within 2 cm of the furniture: " << metrics.dump();
-  // The pelvis joint sits about 10 cm above a seat or a mattress.
+  // SMPL-X's pelvis joint sits about 12 cm above the surface a person sits or lies on.
   const double surface_z = c.point_file.y();
-  EXPECT_NEAR(metrics["pelvis_world"][2].get<double>(), surface_z + 0.10, 0.15) << metrics.dump();
+  EXPECT_NEAR(metrics["pelvis_world"][2].get<double>(), surface_z + 0.12, 0.15) << metrics.dump();
 }
 
 TEST(Generate, SitsInTheArmchairOfTheHouse) {
