@@ -24,6 +24,7 @@ if [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; then
 fi
 # Fail loudly here rather than skipping parity tests later.
 "$venv/bin/python" - <<'PY'
-import numpy, torch
-print(f"oracle environment ready: numpy {numpy.__version__}, torch {torch.__version__}")
+import numpy, torch, diffusers, transformers, smplx
+print(f"oracle environment ready: numpy {numpy.__version__}, torch {torch.__version__}, "
+      f"diffusers {diffusers.__version__}, transformers {transformers.__version__}")
 PY

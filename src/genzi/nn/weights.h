@@ -1,0 +1,65 @@
+#pragma once
+// The tensors of a checkpoint (one or more safetensors files), handed out by name to the network that
+// builds itself from them. Loading is strict: every `take` checks the shape, and `finish` throws one error
+// listing every missing, mis-shaped and unused tensor, so a wrong folder is diagnosed in one go.
+#include <ATen/ATen.h>
+
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <set>
+#include <string>
+#include <vector>
+
+namespace genzi {
+class SafetensorsFile;
+}
+
+namespace genzi::nn {
+
+class Weights {
+ public:
+  // `what` names the model in errors ("unet", "text_encoder"). Tensors are converted to `dtype` as taken.
+  Weights(const std::vector<std::filesystem::path>& files, at::ScalarType dtype, std::string what);
+  ~Weights();
+  Weights(const Weights&) = delete;
+  Weights& operator=(const Weights&) = delete;
+
+  at::ScalarType dtype() const { return dtype_; }
+  const std::string& what() const { return what_; }
+  bool contains(const std::string& name) const;
+
+  // The tensor `name`, which must have `shape`. A missing or mis-shaped tensor is recorded and a zero
+  // tensor of `shape` returned, so that building goes on and `finish` can report every problem at once.
+  at::Tensor take(const std::string& name, const std::vector<std::int64_t>& shape);
+  // Like take, but an absent tensor is not a problem (returns an undefined tensor).
+  at::Tensor take_optional(const std::string& name, const std::vector<std::int64_t>& shape);
+  // A tensor the network does not use (e.g. transformers' position_ids buffer): not reported as unused.
+  void ignore(const std::string& name);
+  // Checkpoints written by older libraries store `legacy` where current ones store `current`
+  // (e.g. the VAE's query/key/value/proj_attn): a take of `current` then reads `legacy`.
+  void alias(const std::string& current, const std::string& legacy);
+
+  // Throws genzi::Error listing the problems, naming the files; does nothing when there are none.
+  void finish() const;
+
+ private:
+  struct Location {
+    std::size_t file = 0;
+    std::string name;
+  };
+  at::Tensor load(const Location& location) const;
+
+  std::vector<std::unique_ptr<SafetensorsFile>> files_;
+  std::map<std::string, Location> index_;
+  std::set<std::string> used_;
+  std::vector<std::string> problems_;
+  at::ScalarType dtype_;
+  std::string what_;
+};
+
+// A shape for error messages: "[320, 9, 3, 3]".
+std::string shape_list_text(const std::vector<std::int64_t>& shape);
+
+}  // namespace genzi::nn

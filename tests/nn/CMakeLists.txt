@@ -1,0 +1,33 @@
+# genzi_nn_tests: blocks of test sources, one per part; each part edits only its own block.
+# The parity tests run the Python references (tests/oracle/*.py) in the venv scripts/setup-oracles.sh builds;
+# they fail, never skip, when it is missing.
+
+# --- model folders, weights, layers, attention ---
+set(GENZI_NN_TEST_SOURCES
+  json_config_test.cpp model_folder_test.cpp
+)
+set(GENZI_NN_TEST_TORCH_SOURCES
+  weights_test.cpp attention_test.cpp
+)
+# --- end model folders, weights, layers, attention ---
+
+# --- CLIP tokenizer ---
+# --- end CLIP tokenizer ---
+
+# --- schedulers ---
+# --- end schedulers ---
+
+# --- CLIP text and vision ---
+# --- end CLIP text and vision ---
+
+# --- UNet ---
+# --- end UNet ---
+
+# --- VAE ---
+# --- end VAE ---
+
+genzi_test(nn
+  SOURCES ${GENZI_NN_TEST_SOURCES}
+  TORCH_SOURCES ${GENZI_NN_TEST_TORCH_SOURCES}
+)
+target_compile_definitions(genzi_nn_tests PRIVATE GENZI_ORACLE_PYTHON="${PROJECT_SOURCE_DIR}/.venv-oracles/bin/python")

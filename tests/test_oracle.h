@@ -1,0 +1,31 @@
+#pragma once
+// Running a Python reference script (tests/oracle/<script>) in the oracle venv that scripts/setup-oracles.sh
+// builds. A missing venv or a failing script fails the calling test (gtest fatal failure); it never skips.
+// Test targets that include this define GENZI_ORACLE_PYTHON.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+#include "genzi/core/atomic_file.h"
+#include "test_paths.h"
+
+namespace genzi::test {
+
+// Runs `python tests/oracle/<script> <arguments>` with its output in dir/oracle.log. The Hugging Face
+// libraries are kept offline and away from the user's cache: everything they write stays in `dir`.
+inline void run_oracle(const std::string& script, const std::string& arguments, const std::filesystem::path& dir) {
+  const std::filesystem::path python = GENZI_ORACLE_PYTHON;
+  ASSERT_TRUE(std::filesystem::exists(python))
+      << "the oracle environment is missing (" << python << "): run scripts/setup-oracles.sh";
+  const std::filesystem::path path = source_dir() / "tests/oracle" / script;
+  const std::filesystem::path log = dir / "oracle.log";
+  std::string command = "HF_HUB_OFFLINE=1 TRANSFORMERS_OFFLINE=1 HF_HOME='";
+  command += (dir / "hf-home").string();
+  command += "' '" + python.string() + "' '" + path.string() + "' " + arguments + " > '" + log.string() + "' 2>&1";
+  const int status = std::system(command.c_str());
+  ASSERT_EQ(status, 0) << command << "\n" << read_file(log);
+}
+
+}  // namespace genzi::test
