@@ -10,6 +10,7 @@
 #include <string>
 
 #include "genzi/body/body_model.h"
+#include "genzi/body/rotations.h"
 #include "genzi/core/runtime.h"
 #include "synthetic_model.h"
 
@@ -61,6 +62,29 @@ void BM_Forward(benchmark::State& state) {
   state.counters["bodies/s"] = benchmark::Counter(static_cast<double>(state.range(0) * state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_Forward)->Arg(1)->Arg(16)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The fit's pass (lift/fit.cpp): rotations straight from the 6D / axis-angle parameters, batch 1, with the jaw,
+// eyes and hands held constant. Arg 0: the full model; arg 1: with_constant_joints(22), which multiplies only the
+// body joints' 189 of the 486 pose-corrective rows.
+void BM_FitPass(benchmark::State& state) {
+  const BodyModel& full = full_size_model();
+  torch::NoGradGuard no_grad_setup;
+  const at::Tensor rest = axis_angle_to_matrix(full.full_pose(BodyParams{}));  // (1, 55, 3, 3), mean hands
+  const at::Tensor tail = rest.slice(1, 22);
+  const BodyModel constant = full.with_constant_joints(22, tail);
+  const BodyModel& model = state.range(0) ? constant : full;
+  const BodyParams p = fit_params(1, true);
+  for (auto _ : state) {
+    torch::AutoGradMode grad(true);
+    const at::Tensor rotations = at::cat({axis_angle_to_matrix(p.global_orient).unsqueeze(1),
+                                          axis_angle_to_matrix(p.body_pose.view({1, 21, 3})), tail}, 1);
+    const BodyOutput out = model.forward_rotations(rotations, p.betas, {}, p.transl);
+    (out.vertices.square().sum() + out.joints.square().sum()).backward();
+    for (const at::Tensor* t : {&p.transl, &p.global_orient, &p.body_pose, &p.betas}) t->grad().zero_();
+  }
+  state.SetLabel(state.range(0) ? "constant joints 22..54" : "full model");
+}
+BENCHMARK(BM_FitPass)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 

@@ -10,6 +10,7 @@
 #include "genzi/body/rotations.h"
 #include "genzi/core/error.h"
 #include "synthetic_model.h"
+#include "test_errors.h"
 
 namespace genzi::body {
 namespace {
@@ -233,6 +234,26 @@ TEST_F(BodyModelTest, RejectsBadOptionsAndInputs) {
   p.left_hand_pose = at::zeros({3, 12}, at::kDouble);  // batch disagrees
   EXPECT_NE(message(p).find("'body_pose'"), std::string::npos) << message(p);
   EXPECT_THROW(model.forward_rotations(at::zeros({2, 54, 3, 3}, at::kDouble)), Error);
+}
+
+// The fit's model: joints 22..54 held at constant rotations, their correctives computed once. Same vertices and
+// joints as the full model given the same rotations; forward() and to() are refused on it.
+TEST_F(BodyModelTest, ConstantJointsGiveTheFullModelsOutput) {
+  const BodyModel model(small_model());
+  const BodyParams p = random_params(model, 2, 0.4, 11);
+  const at::Tensor rotations = axis_angle_to_matrix(model.full_pose(p));
+  const at::Tensor tail = rotations.slice(1, 22).slice(0, 0, 1);
+  const at::Tensor shared = at::cat({rotations.slice(1, 0, 22), tail.expand({2, -1, -1, -1})}, 1);
+  const BodyModel constant = model.with_constant_joints(22, tail);
+  EXPECT_TRUE(constant.has_constant_joints());
+  const BodyOutput full = model.forward_rotations(shared, p.betas, p.expression, p.transl);
+  const BodyOutput fast = constant.forward_rotations(shared, p.betas, p.expression, p.transl);
+  EXPECT_LT(max_abs(full.vertices, fast.vertices), 1e-12);
+  EXPECT_LT(max_abs(full.joints, fast.joints), 1e-12);
+  test::expect_error([&] { constant.forward(p); }, {"forward_rotations"});
+  test::expect_error([&] { constant.to(at::kCPU, at::kFloat); }, {"constant joints"});
+  test::expect_error([&] { model.with_constant_joints(0, tail); }, {"first_constant"});
+  test::expect_error([&] { model.with_constant_joints(23, tail); }, {"constant_rot_mats"});
 }
 
 }  // namespace

@@ -48,6 +48,7 @@ BodyModel::BodyModel(ModelData data, BodyModelOptions options) : data_(std::move
     left_hand_components_ = d.hands_components_left.narrow(0, 0, options_.num_pca_comps).contiguous();
     right_hand_components_ = d.hands_components_right.narrow(0, 0, options_.num_pca_comps).contiguous();
   }
+  posedirs_ = d.posedirs;
   pose_mean_ = at::zeros({kNumJoints, 3}, d.v_template.options());
   if (!options_.flat_hand_mean) {
     const int64_t left_first = 1 + kNumBodyJoints + 3;  // after global, body, jaw and eyes
@@ -61,7 +62,31 @@ BodyModel BodyModel::load(const std::filesystem::path& path, BodyModelOptions op
 }
 
 BodyModel BodyModel::to(c10::Device device, at::ScalarType dtype) const {
+  require(!has_constant_joints(), "a body model with constant joints cannot be converted; convert the full model",
+          {.file = data_.path.string(), .field = "constant joints"});
   return BodyModel(data_.to(device, dtype), options_);
+}
+
+BodyModel BodyModel::with_constant_joints(int64_t first_constant, const at::Tensor& constant_rot_mats) const {
+  require(!has_constant_joints(), "the body model already has constant joints",
+          {.file = data_.path.string(), .field = "constant joints"});
+  require(first_constant >= 1 && first_constant <= kNumJoints, "the first constant joint must be a non-root joint",
+          {.field = "first_constant", .value = std::to_string(first_constant), .expected = "1..55"});
+  const int64_t count = kNumJoints - first_constant;
+  const bool shape_ok = constant_rot_mats.defined() && constant_rot_mats.dim() == 4 &&
+                        constant_rot_mats.size(0) == 1 && constant_rot_mats.size(1) == count &&
+                        constant_rot_mats.size(2) == 3 && constant_rot_mats.size(3) == 3;
+  require(shape_ok, "constant joint rotations have the wrong shape",
+          {.field = "constant_rot_mats", .value = constant_rot_mats.defined() ? tensor_text(constant_rot_mats) : "undefined",
+           .expected = "(1, " + std::to_string(count) + ", 3, 3)"});
+  BodyModel copy = *this;
+  const int64_t kept_rows = 9 * (first_constant - 1);
+  const at::Tensor rotations = constant_rot_mats.to(data_.v_template.options()).detach();
+  const at::Tensor feature = (rotations - at::eye(3, rotations.options())).reshape({1, -1});
+  copy.constant_correctives_ =
+      at::matmul(feature, data_.posedirs.narrow(0, kept_rows, 9 * count)).view({data_.num_vertices(), 3});
+  copy.posedirs_ = data_.posedirs.narrow(0, 0, kept_rows).contiguous();
+  return copy;
 }
 
 namespace {
@@ -135,6 +160,8 @@ at::Tensor BodyModel::full_pose(const BodyParams& p) const {
 }
 
 BodyOutput BodyModel::forward(const BodyParams& p) const {
+  require(!has_constant_joints(), "forward() takes free face and hand poses; use forward_rotations on a model "
+          "with constant joints", {.file = data_.path.string(), .field = "constant joints"});
   const at::Tensor pose = full_pose(p);
   BodyOutput out = forward_rotations(axis_angle_to_matrix(pose), p.betas, p.expression, p.transl);
   out.full_pose = pose;
@@ -154,8 +181,8 @@ BodyOutput BodyModel::forward_rotations(const at::Tensor& rot_mats, const at::Te
   const ParamChecker check(data_, batch);
   const at::Tensor offset = check.take(transl, "transl", 3).unsqueeze(1);
 
-  const LbsResult skinned = lbs(coeffs, rot_mats, data_.v_template, shape_dirs_, data_.posedirs, data_.j_regressor,
-                                data_.parent_list, data_.lbs_weights);
+  const LbsResult skinned = lbs(coeffs, rot_mats, data_.v_template, shape_dirs_, posedirs_, data_.j_regressor,
+                                data_.parent_list, data_.lbs_weights, constant_correctives_);
   const at::Tensor landmarks =
       vertices_to_landmarks(skinned.vertices, data_.faces, data_.lmk_faces_idx, data_.lmk_bary_coords);
   const at::Tensor vertex_joints = skinned.vertices.index_select(1, data_.vertex_joint_ids);

@@ -74,6 +74,15 @@ class BodyModel {
 
   BodyModel to(c10::Device device, at::ScalarType dtype) const;
 
+  // A copy for fits that never change joints first_constant..54 (22: the jaw, the eyes and the mean hands):
+  // their pose correctives at constant_rot_mats (1, 55 - first_constant, 3, 3) are computed once, and each
+  // forward_rotations multiplies only the corrective rows of joints 1..first_constant-1 (189 of 486 for 22),
+  // the bulk of a pass's memory traffic. The rotations given to forward_rotations must carry those same
+  // rotations for the constant joints (they still drive the skinning). forward() and to() are refused on it:
+  // their poses are free. Throws genzi::Error for a first_constant outside 1..55 or a mis-shaped tensor.
+  BodyModel with_constant_joints(int64_t first_constant, const at::Tensor& constant_rot_mats) const;
+  bool has_constant_joints() const { return constant_correctives_.defined(); }
+
  private:
   at::Tensor shape_coefficients(const at::Tensor& betas, const at::Tensor& expression, int64_t batch) const;
 
@@ -83,6 +92,8 @@ class BodyModel {
   at::Tensor left_hand_components_;   // (num_pca_comps, 45) when use_pca
   at::Tensor right_hand_components_;
   at::Tensor pose_mean_;              // (55, 3): zero except the hand means unless flat_hand_mean
+  at::Tensor posedirs_;               // the model's posedirs, or the rows of the non-constant joints only
+  at::Tensor constant_correctives_;   // (V, 3) correctives of the constant joints; undefined without them
 };
 
 }  // namespace genzi::body

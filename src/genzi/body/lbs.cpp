@@ -52,7 +52,8 @@ RigidTransforms batch_rigid_transform(const at::Tensor& rot_mats, const at::Tens
 
 LbsResult lbs(const at::Tensor& shape_coeffs, const at::Tensor& rot_mats, const at::Tensor& v_template,
               const at::Tensor& shape_dirs, const at::Tensor& posedirs, const at::Tensor& regressor,
-              const std::vector<int64_t>& parents, const at::Tensor& weights) {
+              const std::vector<int64_t>& parents, const at::Tensor& weights,
+              const at::Tensor& constant_correctives) {
   const int64_t batch = std::max(shape_coeffs.size(0), rot_mats.size(0));
   const int64_t num_joints = regressor.size(0);
 
@@ -62,8 +63,10 @@ LbsResult lbs(const at::Tensor& shape_coeffs, const at::Tensor& rot_mats, const 
 
   // 2. Pose correctives, linear in the entries of R_j - I of every non-root joint.
   const at::Tensor identity = at::eye(3, v_template.options());
-  const at::Tensor pose_feature = (rot_mats.narrow(1, 1, num_joints - 1) - identity).reshape({batch, -1});
-  const at::Tensor v_posed = at::matmul(pose_feature, posedirs).view({batch, -1, 3}) + v_shaped;
+  const int64_t corrective_joints = posedirs.size(0) / 9;
+  const at::Tensor pose_feature = (rot_mats.narrow(1, 1, corrective_joints) - identity).reshape({batch, -1});
+  at::Tensor v_posed = at::matmul(pose_feature, posedirs).view({batch, -1, 3}) + v_shaped;
+  if (constant_correctives.defined()) v_posed = v_posed + constant_correctives;
 
   // 3. Kinematic chain.
   RigidTransforms rigid = batch_rigid_transform(rot_mats, rest_joints, parents);

@@ -39,9 +39,12 @@ struct LbsResult {
 // kinematic chain, then vertices = sum_j weights[v, j] * relative_j applied to the corrected vertex.
 // shape_coeffs (B, L), rot_mats (B, J, 3, 3), v_template (V, 3), shape_dirs (V, 3, L),
 // posedirs (P, V*3), regressor (J, V), weights (V, J).
+// posedirs may also hold only the rows of joints 1..k (P = 9k) when the correctives of the joints after k never
+// change: their sum is then passed once as constant_correctives (V, 3) (BodyModel::with_constant_joints).
 LbsResult lbs(const at::Tensor& shape_coeffs, const at::Tensor& rot_mats, const at::Tensor& v_template,
               const at::Tensor& shape_dirs, const at::Tensor& posedirs, const at::Tensor& regressor,
-              const std::vector<int64_t>& parents, const at::Tensor& weights);
+              const std::vector<int64_t>& parents, const at::Tensor& weights,
+              const at::Tensor& constant_correctives = {});
 
 // Points on the mesh by barycentric interpolation: out[b, l] = sum_k bary[l, k] * V[b, faces[face_idx[l], k]].
 // vertices (B, V, 3), faces (F, 3) int64, face_idx (L) int64, bary (L, 3) -> (B, L, 3).

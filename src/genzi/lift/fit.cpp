@@ -125,7 +125,8 @@ class Objective {
         options_(options),
         tensor_options_(in.model->data().v_template.options()),
         cameras_(in.cameras, tensor_options_),
-        fixed_rotations_(fixed_rotations(*in.model)) {
+        fixed_rotations_(fixed_rotations(*in.model)),
+        model_(in.model->with_constant_joints(1 + body::kNumBodyJoints, fixed_rotations_)) {
     const auto joints = fit_target_joints();
     target_joints_ = torch::tensor(std::vector<int64_t>(joints.begin(), joints.end()), torch::kInt64)
                          .to(tensor_options_.device());
@@ -175,7 +176,7 @@ class Objective {
       body_rotations = body::axis_angle_to_matrix(body_axis_angle);
     }
     const at::Tensor rotations = torch::cat({orient, body_rotations, fixed_rotations_}, 1);
-    const body::BodyOutput out = in_.model->forward_rotations(rotations, p.betas, {}, p.transl);
+    const body::BodyOutput out = model_.forward_rotations(rotations, p.betas, {}, p.transl);
     e.vertices = out.vertices[0];
     e.joints = out.joints[0];
     timings.body_s += seconds_since(start);
@@ -237,6 +238,7 @@ class Objective {
   at::TensorOptions tensor_options_;
   CameraStack cameras_;
   at::Tensor fixed_rotations_;
+  body::BodyModel model_;  // the input model with those rotations constant
   at::Tensor target_joints_;
   at::Tensor torso_xy_, limb_xy_, torso_score_, limb_score_;
   at::Tensor faces_;
