@@ -9,6 +9,7 @@ packages=(
   libtorch-dev python3-torch libopenblas0-openmp
   libembree-dev libassimp-dev libopencv-dev
   nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev libeigen3-dev
+  libicu-dev  # Unicode categories, NFC and lower-casing for the CLIP tokenizer (std::regex has no \p{L})
   libtbb-dev libzip-dev zlib1g-dev libyaml-cpp-dev
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   clang libclang-rt-14-dev

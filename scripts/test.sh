@@ -6,14 +6,18 @@ set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 export GLIBC_TUNABLES="${GLIBC_TUNABLES:+$GLIBC_TUNABLES:}glibc.malloc.hugetlb=1"
 
+ctest_args=()
 if [ "${1:-}" = "--sanitize" ]; then
   export GENZI_BUILD_DIR="$repo/build-asan"
   # libtorch's own allocations trip LeakSanitizer without being ours to fix; ODR checks misfire on Debian's libs.
   export ASAN_OPTIONS="detect_leaks=0:detect_odr_violation=0:abort_on_error=1"
   export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
   "$repo/scripts/build.sh" -DGENZI_SANITIZE=ON -DGENZI_BUILD_BENCH=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo
+  # The two house generations and the clean-room fit run thousands of optimiser steps through code the other
+  # tests already cover under the sanitizers; instrumented, they alone took 16 of CI's 90 minutes.
+  ctest_args=(-E 'Generate\.(SitsInTheArmchairOfTheHouse|LiesOnTheDoubleBedOfTheHouse)|SyntheticBenchmark\.CleanRoomCaseFitsWithinFifteenMillimetres')
 else
   "$repo/scripts/build.sh"
 fi
 "$repo/scripts/setup-oracles.sh"
-ctest --test-dir "${GENZI_BUILD_DIR:-$repo/build}" --output-on-failure -j 2 --timeout 600
+ctest --test-dir "${GENZI_BUILD_DIR:-$repo/build}" --output-on-failure -j 2 --timeout 600 "${ctest_args[@]}"

@@ -10,6 +10,10 @@ list(APPEND GENZI_IMAGINE_TEST_TORCH_SOURCES template_source_test.cpp)
 list(APPEND GENZI_IMAGINE_TEST_SOURCES ascent_direction_test.cpp)
 # --- end template source ---
 
+# --- diffusion inpainting ---
+list(APPEND GENZI_IMAGINE_TEST_TORCH_SOURCES dynamic_mask_test.cpp)
+# --- end diffusion inpainting ---
+
 genzi_test(imagine
   SOURCES ${GENZI_IMAGINE_TEST_SOURCES}
   TORCH_SOURCES ${GENZI_IMAGINE_TEST_TORCH_SOURCES}

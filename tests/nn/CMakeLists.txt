@@ -12,18 +12,25 @@ set(GENZI_NN_TEST_TORCH_SOURCES
 # --- end model folders, weights, layers, attention ---
 
 # --- CLIP tokenizer ---
+list(APPEND GENZI_NN_TEST_SOURCES clip_tokenizer_test.cpp)
 # --- end CLIP tokenizer ---
 
 # --- schedulers ---
+list(APPEND GENZI_NN_TEST_TORCH_SOURCES scheduler_test.cpp)
 # --- end schedulers ---
 
 # --- CLIP text and vision ---
+list(APPEND GENZI_NN_TEST_TORCH_SOURCES
+  clip_model_test.cpp clip_text_model_test.cpp clip_image_processor_test.cpp
+)
 # --- end CLIP text and vision ---
 
 # --- UNet ---
+list(APPEND GENZI_NN_TEST_TORCH_SOURCES unet_2d_condition_test.cpp)
 # --- end UNet ---
 
 # --- VAE ---
+list(APPEND GENZI_NN_TEST_TORCH_SOURCES autoencoder_kl_test.cpp)
 # --- end VAE ---
 
 genzi_test(nn

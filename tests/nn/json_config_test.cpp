@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
+
 #include "genzi/core/atomic_file.h"
 #include "test_errors.h"
 #include "test_paths.h"
@@ -32,6 +35,17 @@ TEST(JsonConfig, ErrorsNameTheFieldAndTheType) {
   test::expect_error([&] { config.require<int>("in_channels"); }, {"config.json", "in_channels", "an integer", "nine"});
   test::expect_error([&] { config.require<int>("out_channels"); }, {"missing", "out_channels"});
   test::expect_error([&] { config.get_int_list("heads", 4, {}); }, {"heads", "4 entries"});
+}
+
+TEST(JsonConfig, ReadsPythonsNonFiniteFloats) {
+  const auto dir = test::scratch_dir("nn_json_config_non_finite");
+  write_file_atomically(dir / "scheduler_config.json",
+                        R"({"lambda_min_clipped": -Infinity, "cap": Infinity, "x": NaN, "name": "NaN -Infinity"})");
+  const JsonConfig config = read_json_config(dir / "scheduler_config.json");
+  EXPECT_EQ(config.require<double>("lambda_min_clipped"), -std::numeric_limits<double>::infinity());
+  EXPECT_EQ(config.require<double>("cap"), std::numeric_limits<double>::infinity());
+  EXPECT_TRUE(std::isnan(config.require<double>("x")));
+  EXPECT_EQ(config.require<std::string>("name"), "NaN -Infinity");  // words inside strings stay as they are
 }
 
 TEST(JsonConfig, ReadRejectsMissingAndMalformedFiles) {

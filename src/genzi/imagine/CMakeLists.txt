@@ -9,6 +9,10 @@ set(GENZI_IMAGINE_TORCH_SOURCES template_source.cpp)
 list(APPEND GENZI_IMAGINE_SOURCES ascent_direction.cpp)
 # --- end template source ---
 
+# --- diffusion inpainting ---
+list(APPEND GENZI_IMAGINE_TORCH_SOURCES dynamic_mask.cpp)
+# --- end diffusion inpainting ---
+
 genzi_module(imagine
   SOURCES ${GENZI_IMAGINE_SOURCES}
   TORCH_SOURCES ${GENZI_IMAGINE_TORCH_SOURCES}

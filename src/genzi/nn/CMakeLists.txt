@@ -12,18 +12,29 @@ set(GENZI_NN_DEPS genzi_core)
 # --- end model folders, weights, layers, attention ---
 
 # --- CLIP tokenizer ---
+# ICU: Unicode categories (\p{L}, \p{N}), NFC and full lower-casing, which std::regex lacks.
+find_package(ICU COMPONENTS uc i18n REQUIRED)
+list(APPEND GENZI_NN_SOURCES clip_tokenizer.cpp)
+list(APPEND GENZI_NN_DEPS ICU::uc ICU::i18n)
 # --- end CLIP tokenizer ---
 
 # --- schedulers ---
+list(APPEND GENZI_NN_SOURCES scheduler_config.cpp timestep_spacing.cpp)
+list(APPEND GENZI_NN_TORCH_SOURCES scheduler.cpp dpm_solver_scheduler.cpp ddim_scheduler.cpp)
 # --- end schedulers ---
 
 # --- CLIP text and vision ---
+list(APPEND GENZI_NN_TORCH_SOURCES
+  clip_encoder.cpp clip_text_model.cpp clip_vision_model.cpp clip_model.cpp clip_image_processor.cpp
+)
 # --- end CLIP text and vision ---
 
 # --- UNet ---
+list(APPEND GENZI_NN_TORCH_SOURCES transformer_2d.cpp unet_2d_condition.cpp)
 # --- end UNet ---
 
 # --- VAE ---
+list(APPEND GENZI_NN_TORCH_SOURCES autoencoder_kl.cpp)
 # --- end VAE ---
 
 genzi_module(nn

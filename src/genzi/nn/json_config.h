@@ -4,7 +4,9 @@
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
+#include <limits>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "genzi/core/error.h"
@@ -37,6 +39,17 @@ class JsonConfig {
   static std::string type_name();
   template <typename T>
   T convert(const std::string& field) const {
+    if constexpr (std::is_same_v<T, double>) {
+      // Python's json writes the non-finite floats (e.g. lambda_min_clipped) as bare words; the reader keeps
+      // them as these strings.
+      const nlohmann::json& value = json_.at(field);
+      if (value.is_string()) {
+        const std::string& word = value.get_ref<const std::string&>();
+        if (word == "Infinity") return std::numeric_limits<double>::infinity();
+        if (word == "-Infinity") return -std::numeric_limits<double>::infinity();
+        if (word == "NaN") return std::numeric_limits<double>::quiet_NaN();
+      }
+    }
     try {
       return json_.at(field).get<T>();
     } catch (const nlohmann::json::exception&) {
@@ -49,7 +62,7 @@ class JsonConfig {
   nlohmann::json json_;
 };
 
-// Reads and parses `file` (must hold a JSON object).
+// Reads and parses `file` (must hold a JSON object). Python's bare NaN, Infinity and -Infinity are accepted.
 JsonConfig read_json_config(const std::filesystem::path& file);
 
 template <>

@@ -15,8 +15,9 @@ constexpr std::size_t kListedProblems = 24;
 
 std::string shape_list_text(const std::vector<std::int64_t>& shape) { return fmt::format("[{}]", fmt::join(shape, ", ")); }
 
-Weights::Weights(const std::vector<std::filesystem::path>& files, at::ScalarType dtype, std::string what)
-    : dtype_(dtype), what_(std::move(what)) {
+Weights::Weights(const std::vector<std::filesystem::path>& files, at::ScalarType dtype, std::string what,
+                 at::Device device)
+    : dtype_(dtype), device_(device), what_(std::move(what)) {
   require(!files.empty(), "no weight files given", {.field = what_});
   for (const auto& path : files) {
     files_.push_back(std::make_unique<SafetensorsFile>(path));
@@ -33,7 +34,7 @@ Weights::~Weights() = default;
 bool Weights::contains(const std::string& name) const { return index_.count(name) != 0; }
 
 at::Tensor Weights::load(const Location& location) const {
-  return load_tensor(*files_[location.file], location.name).to(dtype_);
+  return load_tensor(*files_[location.file], location.name).to(device_, dtype_);
 }
 
 at::Tensor Weights::take_optional(const std::string& name, const std::vector<std::int64_t>& shape) {
@@ -43,7 +44,7 @@ at::Tensor Weights::take_optional(const std::string& name, const std::vector<std
   const SafetensorsEntry* entry = files_[it->second.file]->find(it->second.name);
   if (entry->shape != shape) {
     problems_.push_back(fmt::format("{}: shape {}, expected {}", name, shape_list_text(entry->shape), shape_list_text(shape)));
-    return at::zeros(shape, at::TensorOptions().dtype(dtype_));
+    return at::zeros(shape, at::TensorOptions().dtype(dtype_).device(device_));
   }
   return load(it->second);
 }
@@ -52,7 +53,7 @@ at::Tensor Weights::take(const std::string& name, const std::vector<std::int64_t
   at::Tensor tensor = take_optional(name, shape);
   if (tensor.defined()) return tensor;
   problems_.push_back(fmt::format("{}: missing, expected {}", name, shape_list_text(shape)));
-  return at::zeros(shape, at::TensorOptions().dtype(dtype_));
+  return at::zeros(shape, at::TensorOptions().dtype(dtype_).device(device_));
 }
 
 void Weights::ignore(const std::string& name) { used_.insert(name); }

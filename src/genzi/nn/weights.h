@@ -20,13 +20,16 @@ namespace genzi::nn {
 
 class Weights {
  public:
-  // `what` names the model in errors ("unet", "text_encoder"). Tensors are converted to `dtype` as taken.
-  Weights(const std::vector<std::filesystem::path>& files, at::ScalarType dtype, std::string what);
+  // `what` names the model in errors ("unet", "text_encoder"). Tensors are converted to `dtype` and moved to
+  // `device` as taken, so a network is built where it runs and never needs moving afterwards.
+  Weights(const std::vector<std::filesystem::path>& files, at::ScalarType dtype, std::string what,
+          at::Device device = at::kCPU);
   ~Weights();
   Weights(const Weights&) = delete;
   Weights& operator=(const Weights&) = delete;
 
   at::ScalarType dtype() const { return dtype_; }
+  at::Device device() const { return device_; }
   const std::string& what() const { return what_; }
   bool contains(const std::string& name) const;
 
@@ -56,6 +59,7 @@ class Weights {
   std::set<std::string> used_;
   std::vector<std::string> problems_;
   at::ScalarType dtype_;
+  at::Device device_;
   std::string what_;
 };
 
