@@ -12,3 +12,4 @@ void add_fit_command(CLI::App& app);    // genzi fit
 void add_bench_command(CLI::App& app);  // genzi bench lift
 void add_generate_command(CLI::App& app);  // genzi generate
 void add_demo_command(CLI::App& app);      // genzi demo
+void add_models_command(CLI::App& app);    // genzi models check

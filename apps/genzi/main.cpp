@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   add_bench_command(app);
   add_generate_command(app);
   add_demo_command(app);
+  add_models_command(app);
   app.parse_complete_callback([&] { genzi::log::set_level(genzi::log::parse_level(log_level)); });
   try {
     app.parse(argc, argv);

@@ -11,10 +11,11 @@ list(APPEND GENZI_IMAGINE_TEST_SOURCES ascent_direction_test.cpp)
 # --- end template source ---
 
 # --- diffusion inpainting ---
-list(APPEND GENZI_IMAGINE_TEST_TORCH_SOURCES dynamic_mask_test.cpp)
+list(APPEND GENZI_IMAGINE_TEST_TORCH_SOURCES dynamic_mask_test.cpp dynamic_mask_observer_test.cpp)
 # --- end diffusion inpainting ---
 
 genzi_test(imagine
   SOURCES ${GENZI_IMAGINE_TEST_SOURCES}
   TORCH_SOURCES ${GENZI_IMAGINE_TEST_TORCH_SOURCES}
 )
+target_compile_definitions(genzi_imagine_tests PRIVATE GENZI_ORACLE_PYTHON="${PROJECT_SOURCE_DIR}/.venv-oracles/bin/python")

@@ -33,8 +33,19 @@ list(APPEND GENZI_NN_TEST_TORCH_SOURCES unet_2d_condition_test.cpp)
 list(APPEND GENZI_NN_TEST_TORCH_SOURCES autoencoder_kl_test.cpp)
 # --- end VAE ---
 
+# --- model check ---
+# model_check_test runs `genzi models check` in process: cmd_models.cpp is compiled in and the CLI helpers
+# (genzi_cli) are linked.
+list(APPEND GENZI_NN_TEST_TORCH_SOURCES model_check_test.cpp ${PROJECT_SOURCE_DIR}/apps/genzi/cmd_models.cpp)
+# --- end model check ---
+
+# --- inpainting pipeline ---
+list(APPEND GENZI_NN_TEST_TORCH_SOURCES sd_inpaint_pipeline_test.cpp)
+# --- end inpainting pipeline ---
+
 genzi_test(nn
   SOURCES ${GENZI_NN_TEST_SOURCES}
   TORCH_SOURCES ${GENZI_NN_TEST_TORCH_SOURCES}
+  DEPS genzi_cli
 )
 target_compile_definitions(genzi_nn_tests PRIVATE GENZI_ORACLE_PYTHON="${PROJECT_SOURCE_DIR}/.venv-oracles/bin/python")

@@ -61,3 +61,37 @@ TEST(Layers, ActivationsByConfigName) {
 
 }  // namespace
 }  // namespace genzi::nn
+
+namespace genzi::nn {
+namespace {
+
+// The check-only mode must not read tensor bytes. Once Weights has parsed the header, the file is cut back to
+// the header alone: a read of the mapped tensor bytes would then die of SIGBUS, as the control shows.
+TEST(Weights, MetaDeviceChecksShapesWithoutReadingTensorBytes) {
+  const fs::path path = write_checkpoint("meta", {{"big.weight", at::ones({64, 32})},
+                                                  {"small.weight", at::ones({3}, at::kHalf)}});
+  Weights meta({path}, at::kFloat, "unet", at::kMeta);
+  Weights cpu({path}, at::kFloat, "unet");
+  std::uint64_t header_bytes = 0;
+  {
+    const SafetensorsFile file(path);
+    header_bytes = file.header().data_offset;
+  }
+  fs::resize_file(path, header_bytes);
+
+  const at::Tensor big = meta.take("big.weight", {64, 32});
+  EXPECT_TRUE(big.is_meta());
+  EXPECT_EQ(big.sizes(), (std::vector<std::int64_t>{64, 32}));
+  EXPECT_EQ(big.scalar_type(), at::kFloat);
+  // Shape problems are still found and reported together.
+  EXPECT_TRUE(meta.take("small.weight", {4}).is_meta());
+  meta.take("absent.weight", {2});
+  test::expect_error([&] { meta.finish(); },
+                     {"unet", "2 problems", "small.weight: shape [3], expected [4]", "absent.weight: missing"});
+
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  EXPECT_DEATH(cpu.take("big.weight", {64, 32}), "");
+}
+
+}  // namespace
+}  // namespace genzi::nn

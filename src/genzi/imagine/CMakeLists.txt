@@ -10,11 +10,11 @@ list(APPEND GENZI_IMAGINE_SOURCES ascent_direction.cpp)
 # --- end template source ---
 
 # --- diffusion inpainting ---
-list(APPEND GENZI_IMAGINE_TORCH_SOURCES dynamic_mask.cpp)
+list(APPEND GENZI_IMAGINE_TORCH_SOURCES dynamic_mask.cpp dynamic_mask_observer.cpp)
 # --- end diffusion inpainting ---
 
 genzi_module(imagine
   SOURCES ${GENZI_IMAGINE_SOURCES}
   TORCH_SOURCES ${GENZI_IMAGINE_TORCH_SOURCES}
-  DEPS genzi_lift genzi_render genzi_body genzi_scene genzi_views
+  DEPS genzi_lift genzi_render genzi_body genzi_scene genzi_views genzi_nn
 )

@@ -37,6 +37,14 @@ list(APPEND GENZI_NN_TORCH_SOURCES transformer_2d.cpp unet_2d_condition.cpp)
 list(APPEND GENZI_NN_TORCH_SOURCES autoencoder_kl.cpp)
 # --- end VAE ---
 
+# --- model check ---
+list(APPEND GENZI_NN_TORCH_SOURCES model_check.cpp)
+# --- end model check ---
+
+# --- inpainting pipeline ---
+list(APPEND GENZI_NN_TORCH_SOURCES sd_inpaint_pipeline.cpp)
+# --- end inpainting pipeline ---
+
 genzi_module(nn
   SOURCES ${GENZI_NN_SOURCES}
   TORCH_SOURCES ${GENZI_NN_TORCH_SOURCES}

@@ -46,6 +46,8 @@ at::Tensor Weights::take_optional(const std::string& name, const std::vector<std
     problems_.push_back(fmt::format("{}: shape {}, expected {}", name, shape_list_text(entry->shape), shape_list_text(shape)));
     return at::zeros(shape, at::TensorOptions().dtype(dtype_).device(device_));
   }
+  // Check-only mode: the shape is all a meta tensor holds, so the tensor's bytes are never touched.
+  if (device_.is_meta()) return at::empty(shape, at::TensorOptions().dtype(dtype_).device(device_));
   return load(it->second);
 }
 

@@ -21,7 +21,8 @@ namespace genzi::nn {
 class Weights {
  public:
   // `what` names the model in errors ("unet", "text_encoder"). Tensors are converted to `dtype` and moved to
-  // `device` as taken, so a network is built where it runs and never needs moving afterwards.
+  // `device` as taken, so a network is built where it runs and never needs moving afterwards. On the meta
+  // device (at::kMeta) nothing is read: building a network there checks every name and shape only.
   Weights(const std::vector<std::filesystem::path>& files, at::ScalarType dtype, std::string what,
           at::Device device = at::kCPU);
   ~Weights();
