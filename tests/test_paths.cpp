@@ -14,8 +14,12 @@ std::filesystem::path shared_dir() {
   return std::filesystem::weakly_canonical(GENZI_SHARED_DIR);
 }
 
+std::filesystem::path scratch_root() {
+  return std::filesystem::temp_directory_path() / ("genzi-test-" + std::to_string(getuid())) / std::to_string(getpid());
+}
+
 std::filesystem::path scratch_dir(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / ("genzi-test-" + std::to_string(getuid())) / name;
+  const auto dir = scratch_root() / name;
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;

@@ -9,7 +9,10 @@ namespace genzi::test {
 std::filesystem::path source_dir();
 // ../shared beside the checkout (third-party scenes, manifests); GENZI_SHARED_DIR overrides it.
 std::filesystem::path shared_dir();
-// A fresh, empty folder for this test (under the system temp dir), removed at the start of each use.
+// This test process's own folder under the system temp dir: ctest runs each test in its own process, two at a
+// time, so processes must never share (and clear) each other's scratch folders.
+std::filesystem::path scratch_root();
+// A fresh, empty folder for this test under scratch_root(), removed at the start of each use.
 std::filesystem::path scratch_dir(const std::string& name);
 
 }  // namespace genzi::test

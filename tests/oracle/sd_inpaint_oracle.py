@@ -27,6 +27,7 @@ from diffusers.models import vae as diffusers_vae
 from diffusers.models.attention_processor import AttnProcessor
 from diffusers.utils.torch_utils import randn_tensor
 from safetensors.torch import save_file
+import diffusers_nan_guard  # noqa: F401,E402  (see its docstring)
 from transformers import CLIPTextConfig, CLIPTextModel, CLIPTokenizer
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))

@@ -23,6 +23,7 @@ import torch
 from diffusers import UNet2DConditionModel
 from diffusers.models.attention_processor import AttnProcessor
 from safetensors.torch import save_file
+import diffusers_nan_guard  # noqa: F401,E402  (see its docstring)
 
 CASES = {
     "sd15": dict(

@@ -21,6 +21,7 @@ import os
 import torch
 from diffusers import AutoencoderKL
 from safetensors.torch import load_file, save_file
+import diffusers_nan_guard  # noqa: F401,E402  (see its docstring)
 
 # Two structures: SD's layout at small sizes, and one with three blocks, one layer per block, another group count,
 # the "swish" spelling, 3 latent channels and a non-default scaling factor (so nothing can be hard-coded).
