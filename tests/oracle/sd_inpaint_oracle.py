@@ -28,31 +28,13 @@ from diffusers.models.attention_processor import AttnProcessor
 from diffusers.utils.torch_utils import randn_tensor
 from safetensors.torch import save_file
 import diffusers_nan_guard  # noqa: F401,E402  (see its docstring)
+from attention_capture import CaptureProcessor  # noqa: E402
 from transformers import CLIPTextConfig, CLIPTextModel, CLIPTokenizer
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import clip_tokenizer_oracle  # noqa: E402  (its folder builder: the real file layout with a small vocabulary)
 
 SIZE = 64
-
-
-class CaptureProcessor(AttnProcessor):
-    """AttnProcessor that also records the head-averaged probabilities of cross-attention layers with `tokens` queries,
-    conditional half only (the second half of the CFG batch)."""
-
-    def __init__(self, tokens, store):
-        self.tokens = tokens
-        self.store = store
-
-    def __call__(self, attn, hidden_states, encoder_hidden_states=None, attention_mask=None, temb=None, scale=1.0):
-        if encoder_hidden_states is not None and hidden_states.shape[1] == self.tokens:
-            query = attn.head_to_batch_dim(attn.to_q(hidden_states))
-            key = attn.head_to_batch_dim(attn.to_k(encoder_hidden_states))
-            probs = attn.get_attention_scores(query, key, None)
-            batch = hidden_states.shape[0]
-            maps = probs.reshape(batch, attn.heads, probs.shape[1], probs.shape[2]).mean(1)
-            self.store.append(maps[batch // 2:] if batch == 2 else maps)
-        return super().__call__(attn, hidden_states, encoder_hidden_states, attention_mask, temb, scale)
 
 
 def randomize(model, generator, scale=0.2):
@@ -134,7 +116,7 @@ def main():
     pipe.set_progress_bar_config(disable=True)
 
     store = []
-    processors = {key: CaptureProcessor(args.side * args.side, store) if key.endswith('attn2.processor')
+    processors = {key: CaptureProcessor(args.side * args.side, store, conditional_half=True) if key.endswith('attn2.processor')
                   else AttnProcessor() for key in pipe.unet.attn_processors}
     pipe.unet.set_attn_processor(processors)
 

@@ -24,6 +24,7 @@ from diffusers import UNet2DConditionModel
 from diffusers.models.attention_processor import AttnProcessor
 from safetensors.torch import save_file
 import diffusers_nan_guard  # noqa: F401,E402  (see its docstring)
+from attention_capture import CaptureProcessor  # noqa: E402
 
 CASES = {
     "sd15": dict(
@@ -48,23 +49,6 @@ CASES = {
         size=(16, 16), odd_size=(7, 9), side=8, timestep=torch.tensor([999, 17], dtype=torch.int64), batch=2,
     ),
 }
-
-
-class CaptureProcessor(AttnProcessor):
-    """AttnProcessor that also records the head-averaged probabilities of queries numbering `tokens`."""
-
-    def __init__(self, tokens, store):
-        self.tokens = tokens
-        self.store = store
-
-    def __call__(self, attn, hidden_states, encoder_hidden_states=None, attention_mask=None, temb=None, scale=1.0):
-        if encoder_hidden_states is not None and hidden_states.shape[1] == self.tokens:
-            query = attn.head_to_batch_dim(attn.to_q(hidden_states))
-            key = attn.head_to_batch_dim(attn.to_k(encoder_hidden_states))
-            probs = attn.get_attention_scores(query, key, None)
-            batch = hidden_states.shape[0]
-            self.store.append(probs.reshape(batch, attn.heads, probs.shape[1], probs.shape[2]).mean(1))
-        return super().__call__(attn, hidden_states, encoder_hidden_states, attention_mask, temb, scale)
 
 
 def randomize(model, generator):
