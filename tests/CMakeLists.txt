@@ -5,7 +5,7 @@ target_compile_definitions(genzi_test_main PRIVATE
   GENZI_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   GENZI_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
 
-foreach(module core nn geometry scene views render body eval lift imagine export pipeline cli)
+foreach(module core nn geometry scene views render body eval lift imagine pose2d export pipeline cli)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

@@ -1,7 +1,8 @@
 #pragma once
 // Running a Python reference script (tests/oracle/<script>) in the oracle venv that scripts/setup-oracles.sh
 // builds. A missing venv or a failing script fails the calling test (gtest fatal failure); it never skips.
-// Test targets that include this define GENZI_ORACLE_PYTHON.
+// Test targets that include this define GENZI_ORACLE_PYTHON (and GENZI_POSE_ORACLE_PYTHON for the pose oracles,
+// whose newer transformers lives in a second venv: tests/oracle/requirements-pose.txt).
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -15,8 +16,8 @@ namespace genzi::test {
 
 // Runs `python tests/oracle/<script> <arguments>` with its output in dir/oracle.log. The Hugging Face
 // libraries are kept offline and away from the user's cache: everything they write stays in `dir`.
-inline void run_oracle(const std::string& script, const std::string& arguments, const std::filesystem::path& dir) {
-  const std::filesystem::path python = GENZI_ORACLE_PYTHON;
+inline void run_oracle_with(const std::filesystem::path& python, const std::string& script, const std::string& arguments,
+                            const std::filesystem::path& dir) {
   ASSERT_TRUE(std::filesystem::exists(python))
       << "the oracle environment is missing (" << python << "): run scripts/setup-oracles.sh";
   const std::filesystem::path path = source_dir() / "tests/oracle" / script;
@@ -27,5 +28,17 @@ inline void run_oracle(const std::string& script, const std::string& arguments, 
   const int status = std::system(command.c_str());
   ASSERT_EQ(status, 0) << command << "\n" << read_file(log);
 }
+
+#ifdef GENZI_ORACLE_PYTHON
+inline void run_oracle(const std::string& script, const std::string& arguments, const std::filesystem::path& dir) {
+  run_oracle_with(GENZI_ORACLE_PYTHON, script, arguments, dir);
+}
+#endif
+
+#ifdef GENZI_POSE_ORACLE_PYTHON
+inline void run_pose_oracle(const std::string& script, const std::string& arguments, const std::filesystem::path& dir) {
+  run_oracle_with(GENZI_POSE_ORACLE_PYTHON, script, arguments, dir);
+}
+#endif
 
 }  // namespace genzi::test

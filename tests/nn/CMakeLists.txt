@@ -43,9 +43,13 @@ list(APPEND GENZI_NN_TEST_TORCH_SOURCES model_check_test.cpp ${PROJECT_SOURCE_DI
 list(APPEND GENZI_NN_TEST_TORCH_SOURCES sd_inpaint_pipeline_test.cpp)
 # --- end inpainting pipeline ---
 
+# --- ViTPose ---
+# --- end ViTPose ---
+
 genzi_test(nn
   SOURCES ${GENZI_NN_TEST_SOURCES}
   TORCH_SOURCES ${GENZI_NN_TEST_TORCH_SOURCES}
   DEPS genzi_cli
 )
-target_compile_definitions(genzi_nn_tests PRIVATE GENZI_ORACLE_PYTHON="${PROJECT_SOURCE_DIR}/.venv-oracles/bin/python")
+target_compile_definitions(genzi_nn_tests PRIVATE GENZI_ORACLE_PYTHON="${PROJECT_SOURCE_DIR}/.venv-oracles/bin/python"
+  GENZI_POSE_ORACLE_PYTHON="${PROJECT_SOURCE_DIR}/.venv-oracles-pose/bin/python")

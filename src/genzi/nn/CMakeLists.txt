@@ -45,6 +45,9 @@ list(APPEND GENZI_NN_TORCH_SOURCES model_check.cpp)
 list(APPEND GENZI_NN_TORCH_SOURCES sd_inpaint_pipeline.cpp)
 # --- end inpainting pipeline ---
 
+# --- ViTPose ---
+# --- end ViTPose ---
+
 genzi_module(nn
   SOURCES ${GENZI_NN_SOURCES}
   TORCH_SOURCES ${GENZI_NN_TORCH_SOURCES}
