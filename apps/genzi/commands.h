@@ -13,3 +13,5 @@ void add_bench_command(CLI::App& app);  // genzi bench lift
 void add_generate_command(CLI::App& app);  // genzi generate
 void add_demo_command(CLI::App& app);      // genzi demo
 void add_models_command(CLI::App& app);    // genzi models check
+void add_inpaint_command(CLI::App& app);   // genzi inpaint
+void add_clip_score_command(CLI::App& app);  // genzi clip-score

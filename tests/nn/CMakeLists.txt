@@ -21,8 +21,11 @@ list(APPEND GENZI_NN_TEST_TORCH_SOURCES scheduler_test.cpp)
 
 # --- CLIP text and vision ---
 list(APPEND GENZI_NN_TEST_TORCH_SOURCES
-  clip_model_test.cpp clip_text_model_test.cpp clip_image_processor_test.cpp
+  clip_model_test.cpp clip_text_model_test.cpp clip_image_processor_test.cpp clip_scorer_test.cpp
 )
+# clip_score_command_test runs `genzi clip-score` in process.
+list(APPEND GENZI_NN_TEST_TORCH_SOURCES clip_score_command_test.cpp
+  ${PROJECT_SOURCE_DIR}/apps/genzi/cmd_clip_score.cpp ${PROJECT_SOURCE_DIR}/apps/genzi/nn_flags.cpp)
 # --- end CLIP text and vision ---
 
 # --- UNet ---
@@ -44,6 +47,7 @@ list(APPEND GENZI_NN_TEST_TORCH_SOURCES sd_inpaint_pipeline_test.cpp)
 # --- end inpainting pipeline ---
 
 # --- ViTPose ---
+list(APPEND GENZI_NN_TEST_TORCH_SOURCES vitpose_test.cpp)
 # --- end ViTPose ---
 
 genzi_test(nn

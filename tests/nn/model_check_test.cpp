@@ -179,6 +179,49 @@ TEST(ModelCheck, ClipModelFolderIsIdentified) {
   EXPECT_EQ(text.kind, "CLIPTextModel");
 }
 
+// tests/oracle/vitpose_oracle.py's tiny VitPoseForPoseEstimation folders (the pose venv's transformers).
+const fs::path& vitpose_folders() {
+  static const fs::path dir = test::scratch_dir("nn_model_check_vitpose");
+  static bool made = false;
+  if (!made) {
+    test::run_pose_oracle("vitpose_oracle.py", "'" + dir.string() + "'", dir);
+    made = !::testing::Test::HasFatalFailure();
+  }
+  return dir;
+}
+
+TEST(ModelCheck, VitPoseFoldersAreIdentified) {
+  // The classic head stores BatchNorm's integer num_batches_tracked, which is not a refused dtype.
+  const ModelCheckReport classic = check_model_folder(vitpose_folders() / "classic");
+  EXPECT_TRUE(classic.ok()) << format_report(classic);
+  EXPECT_EQ(classic.kind, "ViTPose (other)");
+  ASSERT_EQ(classic.components.size(), 1u);
+  EXPECT_EQ(classic.components[0].model, "VitPoseForPoseEstimation");
+  EXPECT_NE(format_report(classic).find("4 keypoints, classic decoder"), std::string::npos) << format_report(classic);
+
+  const ModelCheckReport moe = check_model_folder(vitpose_folders() / "moe");
+  EXPECT_TRUE(moe.ok()) << format_report(moe);
+  EXPECT_EQ(moe.kind, "ViTPose+ (other)");
+  EXPECT_NE(format_report(moe).find("3 experts (part_features 8): pose estimation takes a dataset index 0 to 2"),
+            std::string::npos)
+      << format_report(moe);
+
+  // ViT-B's width names the size from the config alone; the tiny weights then fail the shape checks.
+  const fs::path dir = test::scratch_dir("nn_model_check_vitpose_b") / "simple";
+  copy_folder(vitpose_folders() / "simple", dir);
+  json config = read_json(dir / "config.json");
+  config["backbone_config"]["hidden_size"] = 768;
+  config["backbone_config"]["num_attention_heads"] = 12;
+  write_json(dir / "config.json", config);
+  const ModelCheckReport base = check_model_folder(dir);
+  EXPECT_EQ(base.kind, "ViTPose-B");
+  EXPECT_FALSE(base.ok());
+  EXPECT_NE(all_problems(base).find(
+                "backbone.embeddings.patch_embeddings.projection.weight: shape [32, 3, 8, 8], expected [768, 3, 8, 8]"),
+            std::string::npos)
+      << all_problems(base);
+}
+
 TEST(ModelCheck, MissingComponentsAreReportedAndTheOthersStillChecked) {
   const fs::path root = make_pipeline("missing");
   fs::remove_all(root / "vae");

@@ -5,11 +5,16 @@ Usage: clip_oracle.py OUT_DIR
 Writes tiny random-weight models with the real config fields, saved by save_pretrained(safe_serialization=True):
   OUT_DIR/text_sd15/  CLIPTextModel, SD1.5 style (quick_gelu)
   OUT_DIR/text_sd2/   CLIPTextModel, SD2 style (gelu, an odd layer count)
-  OUT_DIR/clip/       CLIPModel, ViT-B/32 structure at tiny widths, with a preprocessor_config.json
+  OUT_DIR/clip/       CLIPModel, ViT-B/32 structure at tiny widths, with a preprocessor_config.json and the
+                      small real-format tokenizer of clip_tokenizer_oracle.py (openai's layout: pad <|endoftext|>)
 and their fixed inputs and outputs (float32) in OUT_DIR/<model>/reference.safetensors. The image preprocessing
 is checked on OUT_DIR/image_landscape.png and image_portrait.png: preprocessing.safetensors holds PIL's bicubic
 resizes and CLIPImageProcessor's pixel values at the default (224) and at the tiny model's (64) settings.
+OUT_DIR/clip/score.json is the spec §8.1 score end to end (CLIPTokenizer, CLIPImageProcessor, CLIPModel) of
+SCORE_PROMPT and of an over-long prompt on the two images.
 """
+import json
+import os
 import sys
 from pathlib import Path
 
@@ -17,7 +22,10 @@ import numpy as np
 import torch
 from PIL import Image
 from safetensors.torch import save_file
-from transformers import CLIPConfig, CLIPImageProcessor, CLIPModel, CLIPTextConfig, CLIPTextModel
+from transformers import CLIPConfig, CLIPImageProcessor, CLIPModel, CLIPTextConfig, CLIPTextModel, CLIPTokenizer
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import clip_tokenizer_oracle  # noqa: E402  (its folder builder: the real file layout with a small vocabulary)
 
 VOCAB = 1000
 BOS, EOS = 998, 999
@@ -115,6 +123,32 @@ def clip_model(out, processor, images):
                "image_pooler_output": result.vision_model_output.pooler_output.contiguous(),
                "text_embeds": result.text_embeds.contiguous(), "image_embeds": result.image_embeds.contiguous(),
                "logits_per_image": result.logits_per_image.contiguous()}, str(folder / "reference.safetensors"))
+    prompt_scores(model, processor, folder, images)
+
+
+SCORE_PROMPTS = ["a woman, sitting on a bench", "a man, " + "standing next to the tall window, " * 12 + "waving"]
+
+
+def prompt_scores(model, processor, folder, images):
+    """Spec §8.1: one prompt tokenised unpadded (truncated to 77), the views preprocessed, cosine per view."""
+    merges = clip_tokenizer_oracle.train_merges(clip_tokenizer_oracle.WORDS, 200)
+    clip_tokenizer_oracle.write_folder(str(folder), merges, "<|endoftext|>")
+    tokenizer = CLIPTokenizer.from_pretrained(folder)
+    assert tokenizer.vocab_size <= VOCAB
+    pixels = processor(images=list(images.values()), return_tensors="pt").pixel_values
+    scores = []
+    with torch.no_grad():
+        image_embeds = model.get_image_features(pixel_values=pixels)
+        image_embeds = image_embeds / image_embeds.norm(dim=-1, keepdim=True)
+        for prompt in SCORE_PROMPTS:
+            ids = tokenizer([prompt], padding=True, truncation=True, return_tensors="pt").input_ids
+            text_embeds = model.get_text_features(input_ids=ids)
+            text_embeds = text_embeds / text_embeds.norm(dim=-1, keepdim=True)
+            cosines = (image_embeds @ text_embeds[0]).tolist()
+            scores.append({"prompt": prompt, "input_ids": ids[0].tolist(), "cosines": cosines,
+                           "score": float(np.mean(cosines))})
+    with open(folder / "score.json", "w", encoding="utf-8") as f:
+        json.dump({"images": [f"image_{name}.png" for name in images], "scores": scores}, f, indent=1)
 
 
 def main():

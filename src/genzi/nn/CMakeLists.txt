@@ -25,7 +25,7 @@ list(APPEND GENZI_NN_TORCH_SOURCES scheduler.cpp dpm_solver_scheduler.cpp ddim_s
 
 # --- CLIP text and vision ---
 list(APPEND GENZI_NN_TORCH_SOURCES
-  clip_encoder.cpp clip_text_model.cpp clip_vision_model.cpp clip_model.cpp clip_image_processor.cpp
+  clip_encoder.cpp clip_text_model.cpp clip_vision_model.cpp clip_model.cpp clip_image_processor.cpp clip_scorer.cpp
 )
 # --- end CLIP text and vision ---
 
@@ -46,6 +46,7 @@ list(APPEND GENZI_NN_TORCH_SOURCES sd_inpaint_pipeline.cpp)
 # --- end inpainting pipeline ---
 
 # --- ViTPose ---
+list(APPEND GENZI_NN_TORCH_SOURCES vitpose_config.cpp vitpose_backbone.cpp vitpose.cpp)
 # --- end ViTPose ---
 
 genzi_module(nn

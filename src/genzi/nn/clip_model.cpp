@@ -100,13 +100,17 @@ at::Tensor clip_cosine(const at::Tensor& image_embeds, const at::Tensor& text_em
   return at::matmul(image_embeds.to(at::kFloat), text_embeds.to(at::kFloat).t());
 }
 
-double clip_score(const ClipModel& model, const ClipImageProcessorConfig& processor, const std::vector<Image8>& views,
-                  const at::Tensor& input_ids) {
+at::Tensor clip_view_cosines(const ClipModel& model, const ClipImageProcessorConfig& processor,
+                             const std::vector<Image8>& views, const at::Tensor& input_ids) {
   require(input_ids.dim() == 2 && input_ids.size(0) == 1, "a CLIP score takes one prompt",
           {.field = "input_ids", .value = shape_list_text(input_ids.sizes().vec()), .expected = "[1, tokens]"});
   const at::Tensor pixels = clip_pixel_values(views, processor).to(model.device(), model.dtype());
-  const at::Tensor cosines = clip_cosine(model.image_embeds(pixels), model.text_embeds(input_ids.to(model.device())));
-  return cosines.mean().item<double>();
+  return clip_cosine(model.image_embeds(pixels), model.text_embeds(input_ids.to(model.device()))).select(1, 0);
+}
+
+double clip_score(const ClipModel& model, const ClipImageProcessorConfig& processor, const std::vector<Image8>& views,
+                  const at::Tensor& input_ids) {
+  return clip_view_cosines(model, processor, views, input_ids).mean().item<double>();
 }
 
 }  // namespace genzi::nn

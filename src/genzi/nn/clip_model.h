@@ -69,8 +69,11 @@ ClipModel load_clip_model(const std::filesystem::path& dir, at::ScalarType dtype
 // Cosine similarity of normalised embeddings: [images, P] · [texts, P]ᵀ -> [images, texts], float32.
 at::Tensor clip_cosine(const at::Tensor& image_embeds, const at::Tensor& text_embeds);
 
-// Spec §8.1: the mean over `views` of cos(image_embeds(view), text_embeds(input_ids)), input_ids [1, N] the
+// Spec §8.1: cos(image_embeds(view), text_embeds(input_ids)) per view, [views] float32, input_ids [1, N] the
 // prompt's ids (BOS .. EOS, unpadded). The views are preprocessed with `processor` and run in one batch.
+at::Tensor clip_view_cosines(const ClipModel& model, const ClipImageProcessorConfig& processor,
+                             const std::vector<Image8>& views, const at::Tensor& input_ids);
+// Their mean: the CLIP score of one result.
 double clip_score(const ClipModel& model, const ClipImageProcessorConfig& processor, const std::vector<Image8>& views,
                   const at::Tensor& input_ids);
 

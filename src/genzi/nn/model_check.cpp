@@ -15,6 +15,7 @@
 #include "genzi/nn/clip_tokenizer.h"
 #include "genzi/nn/model_folder.h"
 #include "genzi/nn/scheduler.h"
+#include "genzi/nn/vitpose.h"
 #include "genzi/nn/weights.h"
 
 namespace genzi::nn {
@@ -73,14 +74,15 @@ void record(ComponentCheck& check, const std::function<void()>& step) {
 }
 
 // dtypes and parameter count from the headers; integer tensors are refused where the network wants floats
-// (transformers' position_ids buffer, which the loaders ignore, is the one integer tensor checkpoints hold).
+// (transformers' position_ids buffer, which the loaders ignore, is one integer tensor checkpoints hold).
 void read_headers(ComponentCheck& check) {
   for (const fs::path& path : check.weight_files) {
     record(check, [&] {
       const SafetensorsFile file(path);
       for (const SafetensorsEntry& entry : file.header().entries) {
         ++check.dtypes[upper(dtype_name(entry.dtype))];
-        const bool buffer = entry.name.ends_with("position_ids");
+        // BatchNorm's num_batches_tracked (ViTPose's classic head) is the other: a training counter.
+        const bool buffer = entry.name.ends_with("position_ids") || entry.name.ends_with("num_batches_tracked");
         if (!is_float(entry.dtype) && !buffer) {
           check.problems.push_back(fmt::format("{}: stored as {}, expected a float dtype (F32, F16 or BF16) ({})",
                                                entry.name, upper(dtype_name(entry.dtype)), path.string()));
@@ -118,6 +120,42 @@ std::string clip_kind(const ClipConfig& config) {
   if (vision.patch_size == 32 && vision.hidden_size == 768 && vision.image_size == 224 && config.projection_dim == 512)
     return "CLIP ViT-B/32";
   return "CLIPModel (other)";
+}
+
+// ViTPose or ViTPose+ (mixture-of-experts) and the ViT size its width gives (S 384, B 768, L 1024, H 1280).
+std::string vitpose_kind(const VitPoseConfig& config) {
+  const std::string family = config.backbone.mixture_of_experts() ? "ViTPose+" : "ViTPose";
+  switch (config.backbone.hidden_size) {
+    case 384: return family + "-S";
+    case 768: return family + "-B";
+    case 1024: return family + "-L";
+    case 1280: return family + "-H";
+    default: return family + " (other)";
+  }
+}
+
+ComponentCheck check_vitpose(const fs::path& dir, std::string& kind) {
+  std::optional<VitPoseConfig> shape;
+  ComponentCheck check = check_network("vitpose", "VitPoseForPoseEstimation", dir, "model",
+                                       [&](const ModelFiles& files, Weights& weights) {
+                                         const VitPoseConfig config = vitpose_config_from_json(files.config);
+                                         shape = config;
+                                         kind = vitpose_kind(config);
+                                         load_vitpose_weights(weights, config);
+                                       });
+  if (shape) {
+    const VitPoseBackboneConfig& b = shape->backbone;
+    check.notes.push_back(fmt::format("input {}x{}, patch {}x{}, hidden_size {}, {} layers (heatmaps from stage {}), "
+                                      "{} keypoints, {} decoder",
+                                      b.image_height, b.image_width, b.patch_height, b.patch_width, b.hidden_size,
+                                      b.num_hidden_layers, b.output_stage, shape->num_labels,
+                                      shape->use_simple_decoder ? "simple" : "classic"));
+    if (b.mixture_of_experts()) {
+      check.notes.push_back(fmt::format("{} experts (part_features {}): pose estimation takes a dataset index 0 to {}",
+                                        b.num_experts, b.part_features, b.num_experts - 1));
+    }
+  }
+  return check;
 }
 
 struct PipelineShapes {
@@ -302,6 +340,9 @@ void check_single_model(ModelCheckReport& report) {
   } else if (architecture == "CLIPTextModel") {
     report.kind = "CLIPTextModel";
     report.components.push_back(check_text_encoder("text_encoder", report.dir, shapes));
+  } else if (architecture == "VitPoseForPoseEstimation") {
+    report.kind = "VitPoseForPoseEstimation";
+    report.components.push_back(check_vitpose(report.dir, report.kind));
   } else if (class_name == "UNet2DConditionModel") {
     report.components.push_back(check_unet("unet", report.dir, shapes));
     report.kind = shapes.unet ? fmt::format("UNet2DConditionModel ({})", unet_kind(*shapes.unet)) : class_name;
@@ -312,7 +353,7 @@ void check_single_model(ModelCheckReport& report) {
     report.kind = "unknown";
     report.problems.push_back(fmt::format(
         "{} describes no model genzi knows (architectures \"{}\", _class_name \"{}\"): expected CLIPModel, CLIPTextModel, "
-        "UNet2DConditionModel or AutoencoderKL",
+        "VitPoseForPoseEstimation, UNet2DConditionModel or AutoencoderKL",
         config->file().string(), architecture, class_name));
   }
 }

@@ -15,7 +15,7 @@
 namespace genzi::nn {
 
 struct ComponentCheck {
-  std::string name;   // "unet", "text_encoder", "vae", "tokenizer", "scheduler", "clip"
+  std::string name;   // "unet", "text_encoder", "vae", "tokenizer", "scheduler", "clip", "vitpose"
   std::string model;  // what genzi builds it as: "UNet2DConditionModel", "CLIPTextModel", ...
   std::filesystem::path dir;
   std::vector<std::string> problems;  // config errors, the Weights error text, refused dtypes
@@ -30,7 +30,7 @@ struct ComponentCheck {
 struct ModelCheckReport {
   std::filesystem::path dir;
   std::string layout;  // "pipeline" (model_index.json), "model" (config.json) or "unknown"
-  std::string kind;    // "SD1.5-inpainting", "CLIP ViT-B/32", "UNet2DConditionModel (SD2-inpainting)", ...
+  std::string kind;    // "SD1.5-inpainting", "CLIP ViT-B/32", "UNet2DConditionModel (SD2-inpainting)", "ViTPose+-B", ...
   std::vector<ComponentCheck> components;
   std::vector<std::string> ignored;   // pipeline components genzi does not use (safety_checker, ...)
   std::vector<std::string> problems;  // folder-level: layout, missing components, components that disagree

@@ -110,6 +110,9 @@ class StableDiffusionInpaint {
   std::int64_t vae_scale_factor() const { return vae_scale_factor_; }
   // last_hidden_state of the padded prompt: [1, 77, D].
   at::Tensor encode_text(const std::string& text) const;
+  const ClipTokenizer& tokenizer() const { return *tokenizer_; }
+  const std::filesystem::path& root() const { return root_; }
+  const InpaintOptions& options() const { return options_; }
   const UNet2DCondition& unet() const { return *unet_; }
   const AutoencoderKL& vae() const { return *vae_; }
 

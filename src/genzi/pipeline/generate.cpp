@@ -5,12 +5,12 @@
 #include <algorithm>
 #include <chrono>
 #include <fmt/format.h>
-#include <opencv2/imgproc.hpp>
 
 #include "genzi/core/atomic_file.h"
 #include "genzi/core/error.h"
 #include "genzi/core/log.h"
 #include "genzi/export/report_html.h"
+#include "genzi/imagine/inpaint_masks.h"
 #include "genzi/lift/fit_setup.h"
 #include "genzi/pipeline/hypothesis_fit.h"
 #include "genzi/pipeline/ranking.h"
@@ -50,12 +50,8 @@ std::vector<Image8> prior_masks(const RunContext& c, const scene::RayIndex& body
   const int iterations = c.config.integer("generate.dilate_iterations");
   std::vector<Image8> masks;
   for (const views::View& view : c.views.views) {
-    Image8 mask = render::render_silhouette(view.camera, body, nullptr, c.render.samples_per_pixel);
-    if (iterations > 0 && size > 0) {
-      cv::Mat m(mask.height, mask.width, CV_8UC1, mask.data.data());
-      cv::dilate(m, m, cv::Mat::ones(size, size, CV_8U), cv::Point(-1, -1), iterations);
-    }
-    masks.push_back(std::move(mask));
+    masks.push_back(imagine::dilate_silhouette(
+        render::render_silhouette(view.camera, body, nullptr, c.render.samples_per_pixel), size, iterations));
   }
   return masks;
 }

@@ -1,0 +1,33 @@
+#pragma once
+// The flags every command that runs a network shares (--dtype, --device, --variant) and how a run records the
+// model it used.
+#include <ATen/ATen.h>
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "genzi/nn/sd_inpaint_pipeline.h"
+
+namespace CLI {
+class App;
+}
+
+namespace genzi::cli {
+
+struct ModelFlags {
+  std::string dtype = "fp32";  // fp32 | bf16 (CPU) | fp16 (CUDA)
+  std::string device = "cpu";  // cpu | cuda[:N]
+  std::string variant;         // weight file variant ("fp16"); empty: the main files
+};
+void add_model_flags(CLI::App& command, ModelFlags& flags);
+
+// Throws genzi::Error naming the flag: an unknown dtype, fp16 on the CPU (libtorch 1.13 has no half
+// convolutions there), CUDA in a build or on a machine without it.
+at::ScalarType model_dtype(const ModelFlags& flags);
+at::Device model_device(const ModelFlags& flags);
+nn::InpaintOptions inpaint_options(const ModelFlags& flags);
+
+// {"folder", "kind" (what genzi models check calls it), "dtype", "device", "variant"} for run records.
+nlohmann::json model_record(const std::string& dir, const ModelFlags& flags);
+
+}  // namespace genzi::cli
