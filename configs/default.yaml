@@ -111,3 +111,17 @@ imagine:
     noise_sigma: 0.01          # keypoint jitter, of the image size
     dropout_fraction: 0.05     # of all keypoints
     outlier_view_fraction: 0.2 # inconsistent views (decoy pose, mirrored or shifted skeleton)
+  diffusion:                   # real mode (genzi generate --sd DIR): reference-spec §4
+    prompt_prefix: "a woman"   # reference scene yml prompt_prefix; the person word the dynamic mask follows
+    prompt_suffix: "wearing a white shirt and blue pants, full body"  # reference prompt_suffix
+    negative_prompt: ""        # reference neg_prompts[pid], put before the global negatives
+    negative_prompts_file: ""  # reference vlm.neg_prompt_path: one negative prompt per line ("" = none)
+    token_indices: []          # reference token_indices into the prompt's tokens ([] = the person word's tokens)
+    steps: 50                  # reference num_inference_steps
+    guidance: 7.5              # reference guidance_scale
+    scheduler: dpm_solver_multistep  # or ddim
+    dynamic_mask_start: 0      # reference vlm.dynamic_mask_starts[0]
+    dynamic_mask_stop: 25      # reference vlm.dynamic_mask_stops[0]: the mask freezes after this step
+    attn_average_steps: 3      # reference vlm.attn_average_steps
+    attn_thresh_start: 0.7     # reference vlm.attn_thresh_start: quantile of the attention map
+    attn_thresh_end: 0.7       # reference vlm.attn_thresh_end

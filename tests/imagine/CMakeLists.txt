@@ -12,7 +12,7 @@ list(APPEND GENZI_IMAGINE_TEST_SOURCES ascent_direction_test.cpp)
 
 # --- diffusion inpainting ---
 list(APPEND GENZI_IMAGINE_TEST_TORCH_SOURCES dynamic_mask_test.cpp dynamic_mask_observer_test.cpp
-  inpaint_masks_test.cpp diffusion_inpainter_test.cpp)
+  inpaint_masks_test.cpp diffusion_inpainter_test.cpp diffusion_source_test.cpp)
 # inpaint_command_test runs `genzi inpaint` in process: cmd_inpaint.cpp and nn_flags.cpp are compiled in.
 list(APPEND GENZI_IMAGINE_TEST_TORCH_SOURCES inpaint_command_test.cpp
   ${PROJECT_SOURCE_DIR}/apps/genzi/cmd_inpaint.cpp ${PROJECT_SOURCE_DIR}/apps/genzi/nn_flags.cpp)

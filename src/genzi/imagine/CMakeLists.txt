@@ -10,7 +10,7 @@ list(APPEND GENZI_IMAGINE_SOURCES ascent_direction.cpp)
 # --- end template source ---
 
 # --- diffusion inpainting ---
-list(APPEND GENZI_IMAGINE_TORCH_SOURCES dynamic_mask.cpp dynamic_mask_observer.cpp inpaint_masks.cpp diffusion_inpainter.cpp)
+list(APPEND GENZI_IMAGINE_TORCH_SOURCES dynamic_mask.cpp dynamic_mask_observer.cpp inpaint_masks.cpp diffusion_inpainter.cpp diffusion_source.cpp)
 # --- end diffusion inpainting ---
 
 genzi_module(imagine

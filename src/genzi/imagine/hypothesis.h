@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <nlohmann/json_fwd.hpp>
 #include <optional>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,8 @@ struct ViewHypothesis {
   // The person's 2D pose in the source's keypoint layout, when the source also stands in for pose estimation
   // (template mode); none when a 2D pose estimator must look at `image`, or when it found nobody.
   std::optional<lift::ViewKeypoints> keypoints;
+  // Diffusion: (step, mask) of the recorded denoising steps, the reference's view{v}/mask_{i}.png; else empty.
+  std::vector<std::pair<int, Image8>> step_masks;
 };
 
 struct Hypothesis {
