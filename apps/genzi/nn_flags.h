@@ -21,8 +21,7 @@ struct ModelFlags {
 };
 void add_model_flags(CLI::App& command, ModelFlags& flags);
 
-// Throws genzi::Error naming the flag: an unknown dtype, fp16 on the CPU (libtorch 1.13 has no half
-// convolutions there), CUDA in a build or on a machine without it.
+// nn::parse_device / nn::parse_dtype of the flags (errors name --device / --dtype).
 at::ScalarType model_dtype(const ModelFlags& flags);
 at::Device model_device(const ModelFlags& flags);
 nn::InpaintOptions inpaint_options(const ModelFlags& flags);

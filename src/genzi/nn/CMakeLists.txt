@@ -6,7 +6,7 @@ set(GENZI_NN_SOURCES
   json_config.cpp model_folder.cpp
 )
 set(GENZI_NN_TORCH_SOURCES
-  weights.cpp layers.cpp attention.cpp resnet_block.cpp
+  weights.cpp layers.cpp attention.cpp resnet_block.cpp device_dtype.cpp
 )
 set(GENZI_NN_DEPS genzi_core)
 # --- end model folders, weights, layers, attention ---
