@@ -47,6 +47,11 @@ keypoints:
   score_thresh: 0.25           # reference pose2d.score_thresh: a fitting keypoint counts as detected at this score
   min_joints: 13               # reference pose2d.min_num_joints: a view is used when this many of the 17 are detected
 
+pose2d:                        # real mode's 2D pose model (genzi generate --pose PATH)
+  dataset_index: -1            # ViTPose+ expert (-1: the model's default, 0 = COCO); plain ViTPose ignores it
+  onnx_input_width: 192        # top-down ONNX models: the graph's input size (OpenCV cannot read it from the file)
+  onnx_input_height: 256
+
 lift:
   placement_axes: xz           # reference smplx.rotation_axes
   placement_angles: [90.0, -90.0]  # reference smplx.rotation_angles (Sketchfab; PROX-S uses [90, 90])
@@ -102,7 +107,7 @@ generate:
   keep_fraction: 0.5           # reference: the best int(0.5 N) stage-0 fits are refined (N = 1 keeps none)
   dilate_size: 11              # reference vlm.dilate_size[1]: ones kernel for the stage-1 prior masks (pixels)
   dilate_iterations: 8         # reference vlm.dilate_iterations[1]
-  ranking: fit                 # fit: genzi's fallback (2D-fit error + physical plausibility); clip needs a CLIP model (later)
+  ranking: fit                 # without --clip: genzi's fallback (2D-fit error + physical plausibility); --clip ranks by CLIP score
   contact_thresh: 0.0          # reference eval: a vertex with SDF <= this counts as contact (m)
 
 imagine:
@@ -125,3 +130,4 @@ imagine:
     attn_average_steps: 3      # reference vlm.attn_average_steps
     attn_thresh_start: 0.7     # reference vlm.attn_thresh_start: quantile of the attention map
     attn_thresh_end: 0.7       # reference vlm.attn_thresh_end
+    attention_side: 0          # side of the cross-attention maps read (0: image side / 32 = the reference's 16 at 512)

@@ -1,5 +1,6 @@
 // genzi generate --scene F|builtin:room --prompt TEXT --at x,y,z --out DIR [--body F.npz] [--vposer F] [--force]
-// [--config F] [--set k=v]...: the whole pipeline into one run folder (genzi/pipeline/generate.h).
+// [--sd DIR --pose PATH [--clip DIR] [--dtype D] [--device D] [--variant V]] [--config F] [--set k=v]...: the
+// whole pipeline into one run folder (genzi/pipeline/generate.h); template mode unless --sd is given.
 //
 // genzi demo [--out DIR]: the built-in furnished room, the stand-in body and template mode, three interactions
 // (sit on the bench, lie on the bed, climb the stairs) with the demo's lighter config (configs/demo.yaml, compiled
@@ -37,6 +38,7 @@ struct GenerateArgs {
   std::string vposer;
   bool force = false;
   cli::ConfigFlags config;
+  pipeline::ModelSelection models;
 };
 
 void print_summary(const pipeline::GenerateSummary& s) {
@@ -53,6 +55,7 @@ void run_generate(const GenerateArgs& args) {
   request.vposer_file = args.vposer;
   request.force = args.force;
   request.config = cli::resolve_config(args.config);
+  request.models = args.models;
   const pipeline::GenerateSummary summary = pipeline::generate(request);
   print_summary(summary);
   if (summary.status != "complete") throw Error("no result: " + summary.message, {.file = summary.report.string()});
@@ -136,6 +139,14 @@ void add_generate_command(CLI::App& app) {
   generate->add_option("--body", args->body, "SMPL-X model npz (default: the generated stand-in)");
   generate->add_option("--vposer", args->vposer, "VPoser V02_05 weights (.ckpt, .npz, .safetensors); without: axis-angle pose");
   generate->add_flag("--force", args->force, "start over when --out holds a run of another request or config");
+  generate->add_option("--sd", args->models.sd_dir,
+                       "real mode: a Stable Diffusion inpainting folder (diffusers layout; default: template mode)");
+  generate->add_option("--pose", args->models.pose_dir, "real mode: a ViTPose folder or a top-down ONNX file (needed with --sd)");
+  generate->add_option("--clip", args->models.clip_dir, "real mode: a CLIP folder; ranks the stage-0 fits by CLIP score");
+  generate->add_option("--dtype", args->models.dtype, "real mode: fp32 | bf16 (CPU) | fp16 (CUDA)")
+      ->check(CLI::IsMember({"fp32", "bf16", "fp16"}));
+  generate->add_option("--device", args->models.device, "real mode: cpu | cuda | cuda:N");
+  generate->add_option("--variant", args->models.variant, "real mode: weight variant of the SD folder (fp16)");
   cli::add_config_flags(*generate, args->config);
   generate->callback([args] { run_generate(*args); });
 }

@@ -15,3 +15,4 @@ void add_demo_command(CLI::App& app);      // genzi demo
 void add_models_command(CLI::App& app);    // genzi models check
 void add_inpaint_command(CLI::App& app);   // genzi inpaint
 void add_clip_score_command(CLI::App& app);  // genzi clip-score
+void add_pose2d_command(CLI::App& app);     // genzi pose2d

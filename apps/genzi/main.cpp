@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   add_models_command(app);
   add_inpaint_command(app);
   add_clip_score_command(app);
+  add_pose2d_command(app);
   app.parse_complete_callback([&] { genzi::log::set_level(genzi::log::parse_level(log_level)); });
   try {
     app.parse(argc, argv);

@@ -71,6 +71,7 @@ DiffusionSourceOptions DiffusionSourceOptions::from_config(const Config& config)
   s.dynamic.average_steps = config.integer("imagine.diffusion.attn_average_steps");
   s.dynamic.threshold_start = config.number("imagine.diffusion.attn_thresh_start");
   s.dynamic.threshold_end = config.number("imagine.diffusion.attn_thresh_end");
+  s.attention_side = config.integer("imagine.diffusion.attention_side");
   for (double index : config.numbers("imagine.diffusion.token_indices")) {
     require(index == std::floor(index), "token indices are integers",
             {.field = "imagine.diffusion.token_indices", .value = fmt::format("{}", index), .expected = "integers"});

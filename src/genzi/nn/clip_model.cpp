@@ -88,12 +88,9 @@ ClipModel load_clip_model_weights(Weights& weights, const ClipConfig& config) {
 }
 
 ClipModel load_clip_model(const std::filesystem::path& dir, at::ScalarType dtype, at::Device device) {
-  const ModelFiles files = find_model_files(dir, "model");
-  const ClipConfig config = clip_config_from_json(files.config);
-  Weights weights(files.weights, dtype, "clip", device);
-  ClipModel model = load_clip_model_weights(weights, config);
-  weights.finish();
-  return model;
+  return load_model_folder(dir, "clip", dtype, device, [](const JsonConfig& json, Weights& weights) {
+    return load_clip_model_weights(weights, clip_config_from_json(json));
+  });
 }
 
 at::Tensor clip_cosine(const at::Tensor& image_embeds, const at::Tensor& text_embeds) {

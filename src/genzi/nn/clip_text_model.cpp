@@ -61,12 +61,9 @@ ClipTextModel load_clip_text_transformer(Weights& weights, const std::string& pr
 }
 
 ClipTextModel load_clip_text_model(const std::filesystem::path& dir, at::ScalarType dtype, at::Device device) {
-  const ModelFiles files = find_model_files(dir, "model");
-  const ClipTextConfig config = clip_text_config_from_json(files.config);
-  Weights weights(files.weights, dtype, "text_encoder", device);
-  ClipTextModel model = load_clip_text_transformer(weights, "text_model.", config);
-  weights.finish();
-  return model;
+  return load_model_folder(dir, "text_encoder", dtype, device, [](const JsonConfig& json, Weights& weights) {
+    return load_clip_text_transformer(weights, "text_model.", clip_text_config_from_json(json));
+  });
 }
 
 }  // namespace genzi::nn

@@ -67,12 +67,9 @@ VitPoseForPoseEstimation load_vitpose_weights(Weights& weights, const VitPoseCon
 }
 
 VitPoseForPoseEstimation load_vitpose(const std::filesystem::path& dir, at::ScalarType dtype, at::Device device) {
-  const ModelFiles files = find_model_files(dir, "model");
-  const VitPoseConfig config = vitpose_config_from_json(files.config);
-  Weights weights(files.weights, dtype, "vitpose", device);
-  VitPoseForPoseEstimation model = load_vitpose_weights(weights, config);
-  weights.finish();
-  return model;
+  return load_model_folder(dir, "vitpose", dtype, device, [](const JsonConfig& json, Weights& weights) {
+    return load_vitpose_weights(weights, vitpose_config_from_json(json));
+  });
 }
 
 }  // namespace genzi::nn

@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "genzi/nn/model_folder.h"
+
 namespace genzi {
 class SafetensorsFile;
 }
@@ -66,5 +68,17 @@ class Weights {
 
 // A shape for error messages: "[320, 9, 3, 3]".
 std::string shape_list_text(const std::vector<std::int64_t>& shape);
+
+// The one way a transformers single-model folder (config.json + model.safetensors) is loaded: `build(config,
+// weights)` makes the network from the folder's config, taking its tensors; whatever it leaves is an error.
+template <class Build>
+auto load_model_folder(const std::filesystem::path& dir, const std::string& what, at::ScalarType dtype,
+                       at::Device device, Build&& build) {
+  const ModelFiles files = find_model_files(dir, "model");
+  Weights weights(files.weights, dtype, what, device);
+  auto model = build(files.config, weights);
+  weights.finish();
+  return model;
+}
 
 }  // namespace genzi::nn

@@ -5,5 +5,5 @@ set(GENZI_PIPELINE_TORCH_SOURCES run_context.cpp hypothesis_fit.cpp results.cpp 
 genzi_module(pipeline
   SOURCES ${GENZI_PIPELINE_SOURCES}
   TORCH_SOURCES ${GENZI_PIPELINE_TORCH_SOURCES}
-  DEPS genzi_imagine genzi_export genzi_lift genzi_eval genzi_render genzi_views genzi_scene genzi_body genzi_core
+  DEPS genzi_pose2d genzi_imagine genzi_nn genzi_export genzi_lift genzi_eval genzi_render genzi_views genzi_scene genzi_body genzi_core
 )

@@ -166,8 +166,12 @@ GenerateSummary generate(const GenerateRequest& request) {
   run["body_model"] = c.body_description;
   run["vposer"] = request.vposer_file.empty() ? json(nullptr) : json(request.vposer_file);
   run["seed"] = c.config.integer("seed");
-  run["ranking"] = {{"method", kFitRanking}, {"formula", kFitRankingFormula},
-                    {"why", "no CLIP model in this build: ranked by the fit and its physical plausibility"}};
+  run["models"] = c.models;
+  run["ranking"] = c.clip ? json{{"method", "clip"}, {"prompt", c.clip_prompt},
+                                 {"formula", "mean CLIP cosine of the fitted body composited into every view (spec §8.1); "
+                                             "the body is rendered in a plain colour, not SMPL-X's texture"}}
+                          : json{{"method", kFitRanking}, {"formula", kFitRankingFormula},
+                                 {"why", "no CLIP model given (--clip): ranked by the fit and its physical plausibility"}};
   run["config_notes"] = request.config_notes;
   run["scene_normalization"] = {{"unit", c.scene->normalization.unit}, {"unit_reason", c.scene->normalization.unit_reason},
                                 {"up", std::string(1, c.scene->normalization.up)}, {"up_reason", c.scene->normalization.up_reason}};
@@ -224,7 +228,7 @@ GenerateSummary generate(const GenerateRequest& request) {
   summary.status = final_ranked.empty() ? "no_results" : "complete";
   summary.message = final_ranked.empty()
                         ? fmt::format("every hypothesis failed ({} of {} in stage 0 fitted): no result", ranked0.size(), stage0.size())
-                        : fmt::format("{} results, ranked by {}", results.size(), kFitRanking);
+                        : fmt::format("{} results, ranked by {}", results.size(), c.clip ? "clip" : kFitRanking);
   record.begin("report");
   summary.report = dir / "report.html";
   exporting::write_report_html(summary.report, report_data(c, record, stage0, stage1, results, dir));

@@ -31,6 +31,17 @@ namespace genzi::pipeline {
 
 inline constexpr const char* kBuiltinRoom = "builtin:room";
 
+// Real mode's models (genzi generate --sd DIR --pose PATH [--clip DIR]); no sd_dir: template mode.
+struct ModelSelection {
+  std::string sd_dir;    // diffusers StableDiffusionInpaintPipeline folder
+  std::string pose_dir;  // ViTPose folder or top-down ONNX file (pose2d/estimator_loader.h)
+  std::string clip_dir;  // CLIPModel folder with its tokenizer; ranks the stage-0 fits (spec §8.1)
+  std::string dtype = "fp32";  // fp32 | bf16 (CPU) | fp16 (CUDA)
+  std::string device = "cpu";
+  std::string variant;   // weight file variant of the SD folder ("fp16")
+  bool real() const { return !sd_dir.empty(); }
+};
+
 struct GenerateRequest {
   std::string scene;               // a scene file, or kBuiltinRoom
   std::string prompt;
@@ -40,6 +51,7 @@ struct GenerateRequest {
   std::string vposer_file;         // empty: axis-angle pose
   Config config = Config::defaults();  // resolved
   std::vector<std::string> config_notes;  // what a named lighter config changed, for the report (demo)
+  ModelSelection models;
   bool force = false;
 };
 

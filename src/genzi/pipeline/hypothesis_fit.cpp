@@ -12,6 +12,8 @@
 #include "genzi/lift/fit_outputs.h"
 #include "genzi/lift/fit_setup.h"
 #include "genzi/pipeline/ranking.h"
+#include "genzi/pose2d/person_box.h"
+#include "genzi/render/silhouette.h"
 
 namespace genzi::pipeline {
 
@@ -20,14 +22,45 @@ using nlohmann::json;
 
 namespace {
 
+std::string keypoint_layout(const RunContext& c) { return c.pose ? c.pose->layout() : c.source->keypoint_layout(); }
+
+// Real mode: the pose estimator reads each inpainted view on its mask's box (spec §5: top-down on the person the
+// inpainting painted). A view whose mask is empty gets no keypoints and is dropped like an undetected one.
+imagine::Hypothesis with_detections(const RunContext& c, const imagine::Hypothesis& hypothesis, json& no_person) {
+  imagine::Hypothesis out = hypothesis;
+  if (!c.pose) return out;
+  for (imagine::ViewHypothesis& view : out.views) {
+    if (view.keypoints) continue;
+    const std::optional<std::array<double, 4>> box = pose2d::mask_bounding_box(view.mask);
+    if (!box) {
+      no_person.push_back(view.view);
+      continue;
+    }
+    view.keypoints = pose2d::view_keypoints(c.pose->estimate(view.image, *box), view.view);
+  }
+  return out;
+}
+
 void write_hypothesis_inputs(const RunContext& c, const imagine::Hypothesis& hypothesis, const fs::path& dir) {
-  lift::KeypointFile keypoints{.layout = c.source->keypoint_layout(), .hypotheses = {{.id = hypothesis.index, .views = {}}}};
+  lift::KeypointFile keypoints{.layout = keypoint_layout(c), .hypotheses = {{.id = hypothesis.index, .views = {}}}};
   for (const imagine::ViewHypothesis& view : hypothesis.views) {
     if (!view.image.empty()) write_image(dir / fmt::format("view_{:03d}.png", view.view), view.image);
     if (!view.mask.empty()) write_image(dir / fmt::format("mask_{:03d}.png", view.view), view.mask);
+    for (const auto& [step, mask] : view.step_masks)
+      write_image(dir / fmt::format("view_{:03d}", view.view) / fmt::format("mask_{:03d}.png", step), mask);
     if (view.keypoints) keypoints.hypotheses[0].views.push_back(*view.keypoints);
   }
   lift::write_keypoints_json(dir / "keypoints.json", keypoints);
+}
+
+// §8.1: the mean CLIP cosine of the fitted body composited into the scene, over every view of the stage.
+double fit_clip_score(const RunContext& c, const lift::BodyFit& fit) {
+  const scene::TriangleMesh mesh = lift::body_triangle_mesh(fit.vertices, *c.model);
+  const scene::RayIndex body(mesh);  // keeps a reference to the mesh
+  std::vector<Image8> renders;
+  for (const views::View& view : c.views.views)
+    renders.push_back(render::render_with_body(*c.renderer, body, view.camera, c.render).rgb);
+  return c.clip->score(renders, c.clip_prompt);
 }
 
 lift::KeypointHypothesis keypoints_of(const imagine::Hypothesis& hypothesis) {
@@ -44,8 +77,14 @@ json metrics_json(const RunContext& c, const lift::BodyFit& fit, const lift::Acc
   const std::vector<Eigen::Vector3d> joints = lift::joint_list(fit.joints, fit.joints.size(0));
   const double error = fit_error_2d(joints, accepted.cameras, accepted.targets, fit.view_weights,
                                     c.config.number("keypoints.score_thresh"));
-  return {{"non_collision", physical.non_collision}, {"contact", physical.contact}, {"min_psi", physical.min_psi},
-          {"fit_error_2d", error}, {"rank_score", fit_rank_score(error, physical.non_collision, physical.contact)}};
+  json metrics = {{"non_collision", physical.non_collision}, {"contact", physical.contact}, {"min_psi", physical.min_psi},
+                  {"fit_error_2d", error}, {"rank_score", fit_rank_score(error, physical.non_collision, physical.contact)}};
+  if (c.clip) {
+    metrics["clip_score"] = fit_clip_score(c, fit);
+    metrics["clip_prompt"] = c.clip_prompt;
+    metrics["rank_score"] = metrics["clip_score"];
+  }
+  return metrics;
 }
 
 }  // namespace
@@ -60,12 +99,15 @@ HypothesisOutcome fit_hypothesis(const RunContext& c, const imagine::Hypothesis&
   const std::string name = hypothesis_dir_name(stage, hypothesis.index, prior ? prior->dir : "");
   const fs::path dir = run_dir / name;
   fs::create_directories(dir);
-  write_hypothesis_inputs(c, hypothesis, dir);
+  json no_person = json::array();
+  const imagine::Hypothesis detected = with_detections(c, hypothesis, no_person);
+  write_hypothesis_inputs(c, detected, dir);
 
   json summary = {{"dir", name}, {"stage", stage}, {"hypothesis", hypothesis.index},
                   {"prior", prior ? json(prior->dir) : json(nullptr)}, {"note", hypothesis.note}};
-  const body::KeypointLayout& layout = body::keypoint_layout(c.source->keypoint_layout());
-  const lift::AcceptedViews accepted = lift::accept_views(c.views, layout, keypoints_of(hypothesis),
+  if (c.pose) summary["no_person_views"] = no_person;
+  const body::KeypointLayout& layout = body::keypoint_layout(keypoint_layout(c));
+  const lift::AcceptedViews accepted = lift::accept_views(c.views, layout, keypoints_of(detected),
                                                           lift::acceptance_rule(c.config), (dir / "keypoints.json").string());
   summary["dropped_views"] = accepted.dropped;
   std::vector<int> used;

@@ -9,7 +9,11 @@
 #include "genzi/body/standin.h"
 #include "genzi/core/error.h"
 #include "genzi/core/log.h"
+#include "genzi/imagine/diffusion_source.h"
 #include "genzi/imagine/template_source.h"
+#include "genzi/nn/device_dtype.h"
+#include "genzi/nn/model_check.h"
+#include "genzi/pose2d/estimator_loader.h"
 #include "genzi/pipeline/run_record.h"
 #include "genzi/render/appearance.h"
 #include "genzi/scene/builtin_room.h"
@@ -50,6 +54,52 @@ std::unique_ptr<body::BodyModel> load_run_body(const GenerateRequest& request, c
       body::model_data_from_npz(body::make_standin_model(), "genzi stand-in (generated)"), options);
 }
 
+json model_record(const std::string& path, const ModelSelection& models) {
+  return {{"folder", path}, {"kind", nn::check_model_folder(path).kind}, {"dtype", models.dtype}, {"device", models.device}};
+}
+
+// Real mode: --sd needs --pose (the inpaintings carry no keypoints of their own); --clip is optional. Checked
+// before the scene is loaded, so a wrong flag costs nothing.
+void check_model_selection(const ModelSelection& m) {
+  if (!m.real()) {
+    require(m.pose_dir.empty() && m.clip_dir.empty(), "--pose and --clip read the inpainted views of real mode, which needs --sd",
+            {.field = "--sd", .expected = "a Stable Diffusion inpainting folder with --pose / --clip"});
+    return;
+  }
+  require(!m.pose_dir.empty(), "real mode needs a 2D pose model to read the inpainted views",
+          {.field = "--pose", .expected = "a ViTPose folder or a top-down ONNX file beside --sd"});
+  nn::parse_dtype(m.dtype, nn::parse_device(m.device));
+}
+
+void load_real_models(RunContext& c, const GenerateRequest& request) {
+  const ModelSelection& m = request.models;
+  const at::Device device = nn::parse_device(m.device);
+  const at::ScalarType dtype = nn::parse_dtype(m.dtype, device);
+  log::info("loading the inpainting model " + m.sd_dir);
+  c.diffusion = std::make_unique<nn::StableDiffusionInpaint>(nn::StableDiffusionInpaint::load(
+      m.sd_dir, {.scheduler = c.config.text("imagine.diffusion.scheduler"), .dtype = dtype, .variant = m.variant,
+                 .device = device}));
+  c.models["sd"] = model_record(m.sd_dir, m);
+  c.models["sd"]["variant"] = m.variant;
+  log::info("loading the 2D pose model " + m.pose_dir);
+  pose2d::EstimatorOptions pose;
+  pose.dtype = dtype;
+  pose.device = device;
+  if (c.config.integer("pose2d.dataset_index") >= 0) pose.dataset_index = c.config.integer("pose2d.dataset_index");
+  pose.onnx_input_width = c.config.integer("pose2d.onnx_input_width");
+  pose.onnx_input_height = c.config.integer("pose2d.onnx_input_height");
+  c.pose = pose2d::load_estimator(m.pose_dir, pose);
+  c.models["pose"] = c.pose->describe();
+  const imagine::DiffusionSourceOptions options = imagine::DiffusionSourceOptions::from_config(c.config);
+  if (!m.clip_dir.empty()) {
+    log::info("loading the CLIP model " + m.clip_dir);
+    c.clip = std::make_unique<nn::ClipScorer>(nn::ClipScorer::load(m.clip_dir, dtype, device));
+    c.clip_prompt = imagine::clip_prompt(options.prompts.prefix, request.prompt);
+    c.models["clip"] = model_record(m.clip_dir, m);
+  }
+  c.source = std::make_unique<imagine::DiffusionSource>(*c.diffusion, options, c.models["sd"]);
+}
+
 }  // namespace
 
 json run_inputs(const GenerateRequest& request) {
@@ -63,10 +113,16 @@ json run_inputs(const GenerateRequest& request) {
     inputs["vposer"] = request.vposer_file;
     if (fs::exists(request.vposer_file)) inputs["vposer_digest"] = digest_file(request.vposer_file);
   }
+  if (request.models.real()) {
+    const ModelSelection& m = request.models;
+    inputs["models"] = {{"sd", m.sd_dir}, {"pose", m.pose_dir}, {"clip", m.clip_dir}, {"dtype", m.dtype},
+                        {"device", m.device}, {"variant", m.variant}};
+  }
   return inputs;
 }
 
 RunContext load_run_context(const GenerateRequest& request) {
+  check_model_selection(request.models);
   RunContext c;
   c.request = &request;
   c.config = request.config;
@@ -90,6 +146,10 @@ RunContext load_run_context(const GenerateRequest& request) {
   c.render = render::RenderSettings::from_config(c.config);
   c.renderer = std::make_unique<render::Renderer>(*c.index, std::vector<render::Appearance>{render::Appearance::of_scene(*c.scene)});
 
+  if (request.models.real()) {
+    load_real_models(c, request);
+    return c;
+  }
   imagine::TemplateOptions options = imagine::TemplateOptions::from_config(c.config);
   // A person placed at the point faces the cameras that look at it, unless the scene says otherwise (the
   // placement tries other yaws and keeps those the scene supports best). The hint is snapped to the nearest of the

@@ -3,6 +3,7 @@
 // SDF around the point, the views and their renders, the body model, the hypothesis source and the renderer.
 
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -12,7 +13,10 @@
 #include "genzi/core/config.h"
 #include "genzi/core/image.h"
 #include "genzi/imagine/hypothesis.h"
+#include "genzi/nn/clip_scorer.h"
+#include "genzi/nn/sd_inpaint_pipeline.h"
 #include "genzi/pipeline/generate.h"
+#include "genzi/pose2d/estimator.h"
 #include "genzi/render/renderer.h"
 #include "genzi/render/settings.h"
 #include "genzi/scene/mesh.h"
@@ -36,6 +40,13 @@ struct RunContext {
   std::string body_description;
   std::optional<body::Vposer> vposer;
   std::unique_ptr<imagine::HypothesisSource> source;
+  // Real mode: the inpainting pipeline the diffusion source runs, the 2D pose estimator that reads its images,
+  // and the CLIP scorer that ranks the fits (each null when not given).
+  std::unique_ptr<nn::StableDiffusionInpaint> diffusion;
+  std::unique_ptr<pose2d::Estimator> pose;
+  std::unique_ptr<nn::ClipScorer> clip;
+  std::string clip_prompt;                   // §8.1: prefix + ", " + prompt
+  nlohmann::json models = nlohmann::json::object();  // what ran, for run.json: {"sd", "pose", "clip"}
   render::RenderSettings render;
   std::unique_ptr<render::Renderer> renderer;
 
@@ -43,8 +54,9 @@ struct RunContext {
 };
 
 // The scene (kBuiltinRoom or a file, scene.unit / scene.up), the point checked by view selection (views.*), the
-// SDF (sdf.*), the body (the request's npz or the stand-in), VPoser, and the source: template mode, as this build
-// has no diffusion model. Throws genzi::Error for bad input.
+// SDF (sdf.*), the body (the request's npz or the stand-in), VPoser, and the source: template mode, or with
+// request.models.sd_dir the diffusion source plus the pose estimator (required then) and the optional CLIP scorer.
+// Throws genzi::Error for bad input.
 RunContext load_run_context(const GenerateRequest& request);
 
 // The inputs that identify a run (for run.json and its fingerprint): scene, its digest, prompt, point, body and

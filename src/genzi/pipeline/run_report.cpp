@@ -82,7 +82,7 @@ exporting::ReportData report_data(const RunContext& c, const RunRecord& record, 
       {"body model", c.body_description},
       {"pose space", c.vposer ? "VPoser (" + c.request->vposer_file + ")" : "axis-angle (no VPoser given)"},
       {"seed", std::to_string(c.config.integer("seed"))},
-      {"ranking", std::string(kFitRanking) + ": " + kFitRankingFormula},
+      {"ranking", run.at("ranking").value("method", "") + ": " + run.at("ranking").value("formula", "")},
       {"views", std::to_string(c.views.views.size())},
       {"genzi version", GENZI_VERSION},
   };
@@ -90,6 +90,13 @@ exporting::ReportData report_data(const RunContext& c, const RunRecord& record, 
   if (source.contains("template")) {
     data.facts.push_back({"template", source.value("template", "") + ": " + source.value("description", "")});
     data.facts.push_back({"template chosen because", source.value("reason", "")});
+  }
+  const json models = run.value("models", json::object());  // a copy: items() must not outlive what it iterates
+  for (const auto& [role, model] : models.items()) {
+    const bool plain = model.contains("folder") && model.contains("kind");
+    data.facts.push_back({role + " model", plain ? fmt::format("{} ({}, {} on {})", model.value("folder", ""), model.value("kind", ""),
+                                                               model.value("dtype", ""), model.value("device", ""))
+                                                 : model.dump()});
   }
   for (const json& note : run.value("config_notes", json::array())) data.facts.push_back({"lighter config", note.get<std::string>()});
   for (const views::View& view : c.views.views) data.view_images.push_back(fmt::format("views/view_{:03d}.png", view.id));
@@ -104,6 +111,7 @@ exporting::ReportData report_data(const RunContext& c, const RunRecord& record, 
     result.metrics = {{"rank score", number(m.at("rank_score"))}, {"non-collision", number(m.at("non_collision"))},
                       {"contact", number(m.at("contact"), 0)}, {"deepest penetration (m)", number(m.at("min_psi"))},
                       {"2D fit error (of image size)", number(m.at("fit_error_2d"))}};
+    if (m.contains("clip_score")) result.metrics.push_back({"CLIP score", number(m.at("clip_score"))});
     for (const auto& [label, path] : r.at("files").items()) result.files.push_back({label, path.get<std::string>()});
     data.results.push_back(std::move(result));
   }

@@ -2,7 +2,7 @@
 # models through OpenCV's dnn module).
 genzi_module(pose2d
   SOURCES person_box.cpp estimator.cpp vitpose_processing.cpp mmpose_codec.cpp onnx_top_down.cpp
-  TORCH_SOURCES heatmap_top_down_estimator.cpp
+  TORCH_SOURCES heatmap_top_down_estimator.cpp estimator_loader.cpp
   DEPS genzi_nn genzi_body genzi_lift
 )
 # OpenCV's dnn module is only this backend's (GenziDeps finds core, imgproc and imgcodecs).

@@ -30,6 +30,10 @@ class Estimator {
   virtual nlohmann::json describe() const = 0;
 };
 
+// A detection as one view's keypoints (lift/keypoints.h). Scores are the raw heatmap or SimCC maxima, which can
+// be negative where a network sees nothing; a keypoint file's scores are confidences, so those become 0.
+lift::ViewKeypoints view_keypoints(const PoseDetection& detection, int view);
+
 // The layout with that many keypoints: 17 coco17, 26 halpe26, 68 halpe68, 133 coco_wholebody133
 // (body/keypoint_tables.h). Throws genzi::Error for any other count; `what` names the model in the message.
 std::string layout_for_keypoint_count(int num_keypoints, const std::string& what);
