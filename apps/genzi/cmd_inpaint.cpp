@@ -65,7 +65,10 @@ void run_inpaint(const InpaintArgs& args) {
         for (int x = 0; x < mask.width; ++x) first.at(x, y) = mask.at(x, y, 0);
       mask = std::move(first);
     }
-    mask = imagine::dilate_silhouette(mask, args.dilate_size, args.dilate_iterations);
+    // Without --dilate the mask is used as given (the pipeline repaints >= 128); dilation also binarises (> 0),
+    // as the refinement stage treats its silhouettes.
+    if (args.dilate_size > 0 && args.dilate_iterations > 0)
+      mask = imagine::dilate_silhouette(mask, args.dilate_size, args.dilate_iterations);
   }
 
   const auto start = std::chrono::steady_clock::now();
@@ -78,6 +81,7 @@ void run_inpaint(const InpaintArgs& args) {
   if (args.dynamic) tokens = inpainter.token_positions(args.prompt);  // a prompt without a person fails here, early
 
   const fs::path out(args.out_dir);
+  fs::remove(out / "inpaint.json");  // the completion record of an earlier run must not vouch for this one's images
   nn::SeededNoise noise(args.seed);
   nlohmann::json runs = nlohmann::json::array();
   for (int k = 0; k < args.count; ++k) {
@@ -107,7 +111,10 @@ void run_inpaint(const InpaintArgs& args) {
       {"token_positions", tokens},
       {"steps", args.settings.steps},
       {"guidance", args.settings.guidance},
-      {"dynamic_mask", {{"start", args.settings.dynamic.start}, {"stop", args.settings.dynamic.stop}}},
+      {"dynamic_mask",
+       {{"start", args.settings.dynamic.start}, {"stop", args.settings.dynamic.stop},
+        {"quantile_start", args.settings.dynamic.threshold_start}, {"quantile_end", args.settings.dynamic.threshold_end},
+        {"average_steps", args.settings.dynamic.average_steps}}},
       {"seed", args.seed},
       {"seed_note", "draws of one CPU generator in the reference's order; not bitwise the reference's CUDA stream"},
       {"inpaintings", runs},
@@ -140,12 +147,15 @@ void add_inpaint_command(CLI::App& app) {
   cmd->add_option("--mask-start", args->settings.dynamic.start, "first step whose attention updates the mask");
   cmd->add_option("--mask-stop", args->settings.dynamic.stop, "the mask is frozen after this step");
   cmd->add_option("--mask-quantile", args->settings.dynamic.threshold_start,
-                  "attention quantile above which pixels are repainted")
-      ->each([args](const std::string&) { args->settings.dynamic.threshold_end = args->settings.dynamic.threshold_start; });
+                  "attention quantile above which pixels are repainted (every updating step)");
   cmd->add_option("--attention-side", args->settings.attention_side,
                   "side of the attention layers the mask reads (0: image side / 32, i.e. 16 at 512)");
   cmd->add_option("--scheduler", args->scheduler, "dpm_solver_multistep | ddim")
       ->check(CLI::IsMember({"dpm_solver_multistep", "ddim"}));
   genzi::cli::add_model_flags(*cmd, args->model);
-  cmd->callback([args] { run_inpaint(*args); });
+  cmd->callback([args] {
+    // One quantile for every step, as the reference's configs have it (start = end).
+    args->settings.dynamic.threshold_end = args->settings.dynamic.threshold_start;
+    run_inpaint(*args);
+  });
 }

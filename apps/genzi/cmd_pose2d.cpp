@@ -181,16 +181,20 @@ void run_pose2d(const Pose2dArgs& args) {
   file.layout = detection.layout;
   file.hypotheses.push_back({.id = 0, .views = {pose2d::view_keypoints(detection, 0)}});
   const fs::path out(args.out_file);
-  write_keypoints_json(out, file);
-  // The format's own writer keeps the keypoints exactly as `genzi fit` reads them; the record joins them.
-  nlohmann::json root = nlohmann::json::parse(read_file(out));
+  // The format's own writer keeps the keypoints exactly as `genzi fit` reads them; the record joins them. The
+  // first pass goes to a side file, so `out` never exists without its record.
+  const nlohmann::json description = estimator->describe();
+  const fs::path plain = out.string() + ".keypoints-only";
+  write_keypoints_json(plain, file);
+  nlohmann::json root = nlohmann::json::parse(read_file(plain));
+  fs::remove(plain);
   root["pose2d"] = {{"image", args.image_file},
                     {"image_size", {image.width, image.height}},
                     {"box", detection.box},
                     {"box_from", box_from},
                     {"mask", args.mask_file.empty() ? nlohmann::json(nullptr) : nlohmann::json(args.mask_file)},
                     {"negative_scores_set_to_0", clamped},
-                    {"model", estimator->describe()}};
+                    {"model", description}};
   write_file_atomically(out, root.dump(1) + "\n");
 
   if (!args.overlay_file.empty()) write_image(args.overlay_file, draw_keypoints(image, file.hypotheses[0].views[0].keypoints, detection.box));

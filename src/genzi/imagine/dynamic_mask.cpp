@@ -1,5 +1,7 @@
 #include "genzi/imagine/dynamic_mask.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -55,7 +57,7 @@ std::vector<std::int64_t> resolve_token_indices(const std::vector<std::int64_t>&
     const std::int64_t position = index < 0 ? n_tokens + index : index;
     require(position >= 0 && position < n_tokens, "token index outside the prompt's tokens",
             {.field = "token_indices", .value = std::to_string(index),
-             .expected = "-" + std::to_string(n_tokens) + ".." + std::to_string(n_tokens - 1)});
+             .expected = fmt::format("-{}..{}", n_tokens, n_tokens - 1)});  // (GCC 12 warns falsely on "-" + string)
     positions.push_back(position);
   }
   require(!positions.empty(), "no human token selected", {.field = "token_indices", .expected = "at least one index"});

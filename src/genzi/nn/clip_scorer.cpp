@@ -31,7 +31,7 @@ at::Tensor ClipScorer::prompt_ids(const std::string& prompt) const {
 
 std::vector<double> ClipScorer::view_cosines(const std::vector<Image8>& views, const std::string& prompt) const {
   require(!views.empty(), "a CLIP score needs at least one image", {.field = "views"});
-  const at::Tensor cosines = clip_view_cosines(model_, processor_, views, prompt_ids(prompt)).to(at::kDouble).contiguous();
+  const at::Tensor cosines = clip_view_cosines(model_, processor_, views, prompt_ids(prompt)).to(at::kCPU, at::kDouble).contiguous();
   return {cosines.data_ptr<double>(), cosines.data_ptr<double>() + cosines.numel()};
 }
 

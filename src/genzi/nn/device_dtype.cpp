@@ -12,11 +12,16 @@ at::Device parse_device(const std::string& device, const std::string& field) {
   if (device == "cpu") return at::kCPU;
   require(torch::cuda::is_available(), "CUDA is not available to this libtorch build or on this machine",
           {.field = field, .value = device, .expected = "cpu here"});
+  at::Device parsed = at::kCPU;
   try {
-    return at::Device(device);
+    parsed = at::Device(device);
   } catch (const c10::Error&) {
     throw Error("malformed CUDA device", {.field = field, .value = device, .expected = "cuda or cuda:N"});
   }
+  const auto count = std::int64_t(torch::cuda::device_count());
+  require(!parsed.has_index() || parsed.index() < count, "no such CUDA device",
+          {.field = field, .value = device, .expected = "cuda:0 .. cuda:" + std::to_string(count - 1)});
+  return parsed;
 }
 
 at::ScalarType parse_dtype(const std::string& dtype, const at::Device& device, const std::string& field) {

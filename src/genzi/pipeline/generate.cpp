@@ -56,8 +56,13 @@ std::vector<Image8> prior_masks(const RunContext& c, const scene::RayIndex& body
   return masks;
 }
 
-std::uint64_t hypothesis_seed(const Config& config, int stage, int prior) {
-  return std::uint64_t(config.integer("seed")) * 1000003ull + std::uint64_t(stage) * 1000ull + std::uint64_t(prior + 1);
+// Real mode follows the reference (spec §4.7): every (stage, prior) call seeds its generator with the same `seed`,
+// so candidates differ by their place in the stream and by their conditioning. Template mode mixes in the stage
+// and the prior, so its refinements draw fresh corruption.
+std::uint64_t hypothesis_seed(const RunContext& c, int stage, int prior) {
+  const auto seed = std::uint64_t(c.config.integer("seed"));
+  if (c.source->mode() == "diffusion") return seed;
+  return seed * 1000003ull + std::uint64_t(stage) * 1000ull + std::uint64_t(prior + 1);
 }
 
 struct PriorInputs {
@@ -85,7 +90,7 @@ std::vector<json> stage_step(RunContext& c, RunRecord& record, const fs::path& d
   imagine::ImagineRequest request{.scene = c.scene.get(), .index = c.index.get(), .sdf = &c.sdf_grid, .views = &c.views,
                                   .view_images = &c.view_images, .prompt = c.request->prompt, .stage = stage,
                                   .count = count, .prior_masks = nullptr, .prior_vertices = nullptr,
-                                  .prior_index = prior_index, .seed = hypothesis_seed(c.config, stage, prior_index)};
+                                  .prior_index = prior_index, .seed = hypothesis_seed(c, stage, prior_index)};
   if (prior) {
     const body::BodyOutput body = lift::state_body(*c.model, c.vposer_ptr(), prior->state);
     const scene::TriangleMesh mesh = lift::body_triangle_mesh(body.vertices[0], *c.model);
@@ -186,10 +191,13 @@ GenerateSummary generate(const GenerateRequest& request) {
   const std::vector<double> per_view = c.config.numbers("generate.inpaints_per_view");
   require(per_view.size() == 2 && per_view[0] >= 1 && per_view[1] >= 0, "generate.inpaints_per_view needs two counts",
           {.field = "generate.inpaints_per_view", .expected = "[stage 0 >= 1, stage 1 >= 0]"});
+  const double keep_fraction = c.config.number("generate.keep_fraction");
+  require(keep_fraction >= 0.0 && keep_fraction <= 1.0, "the kept fraction of stage-0 fits is not a fraction",
+          {.field = "generate.keep_fraction", .value = fmt::format("{}", keep_fraction), .expected = "a value in [0, 1]"});
   std::vector<json> stage0 = stage_step(c, record, dir, 0, int(per_view[0]), std::nullopt, -1);
   write_ranks_csv(dir / "stage000_ranks.csv", stage0);
   const std::vector<json> ranked0 = ranked_fits(stage0);
-  const auto keep = std::size_t(c.config.number("generate.keep_fraction") * double(ranked0.size()));
+  const auto keep = std::size_t(keep_fraction * double(ranked0.size()));
 
   std::vector<json> stage1;
   if (per_view[1] >= 1) {
