@@ -3,7 +3,7 @@
   .venv-oracles/bin/python bench/nn/make_sd_models.py [--root DIR] [--models sd2,sd15] [--seed S]
 
 Writes ROOT/sd2-inpainting and ROOT/sd15-inpainting (ROOT: --root, else $GENZI_BENCH_MODELS, else
-/work/bench-models), each a StableDiffusionInpaintPipeline.save_pretrained(safe_serialization=True) folder in
+~/.cache/genzi/bench-models), each a StableDiffusionInpaintPipeline.save_pretrained(safe_serialization=True) folder in
 float32 with the real checkpoints' unet / vae / text_encoder configs (shared/docs/model-facts.md 1.2-1.4) and their
 PNDM scheduler_config.json (1.6). A folder that already exists is complete (it is built under a temporary name
 and renamed at the end) and is skipped.
@@ -70,7 +70,7 @@ MODELS = {
 
 
 def default_root():
-    return os.environ.get('GENZI_BENCH_MODELS') or '/work/bench-models'
+    return os.environ.get('GENZI_BENCH_MODELS') or os.path.expanduser('~/.cache/genzi/bench-models')
 
 
 def build(name, spec, root, seed):

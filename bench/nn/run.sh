@@ -8,7 +8,7 @@
 #   bench/nn/run.sh --table FILE.jsonl      # print the table of an earlier run again
 #
 # (a) makes the random-weight model folders if missing (bench/nn/make_sd_models.py; ROOT = --root, else
-#     $GENZI_BENCH_MODELS, else /work/bench-models; about 9.5 GB), (b) for each model and case runs
+#     $GENZI_BENCH_MODELS, else ~/.cache/genzi/bench-models; about 9.5 GB), (b) for each model and case runs
 #     diffusers_bench.py, then genzi_nn_bench, each in a fresh process with the same threads, inputs and dtype,
 #     and prints both times, genzi/diffusers and both peak RSS, (c) with --inpaint adds one genzi 50-step
 #     dynamic-mask inpainting run per model. Every JSON line goes to --out (default ROOT/results/nn-<UTC time>.jsonl).
@@ -20,7 +20,7 @@ python="$repo/.venv-oracles/bin/python"
 threads=2 repeats=3 warmup=1 latent=64 models=sd2,sd15 inpaint=0 inpaint_dtype=fp32 inpaint_steps=50
 cases=unet:fp32,unet:bf16,vae_encode:fp32,vae_decode:fp32
 bin="$repo/build/bin/genzi_nn_bench"
-root="${GENZI_BENCH_MODELS:-/work/bench-models}"
+root="${GENZI_BENCH_MODELS:-$HOME/.cache/genzi/bench-models}"
 out="" table=""
 
 while [[ $# -gt 0 ]]; do

@@ -1,7 +1,7 @@
 """Full-size random-weight ViTPose models for bench/pose2d, made with transformers' own classes.
 
 Usage: make_vitpose_models.py [ROOT]   (pose venv: .venv-oracles-pose/bin/python)
-ROOT defaults to $GENZI_BENCH_MODELS, else /work/bench-models. Writes, with save_pretrained(safe_serialization=True):
+ROOT defaults to $GENZI_BENCH_MODELS, else ~/.cache/genzi/bench-models. Writes, with save_pretrained(safe_serialization=True):
   ROOT/vitpose-base-simple/  the layout of usyd-community/vitpose-base-simple: ViT-B (768 wide, 12 layers,
                              12 heads, mlp_ratio 4) on 256×192 with 16×16 patches, simple decoder, 17 COCO keypoints
   ROOT/vitpose-plus-base/    the layout of usyd-community/vitpose-plus-base: the same backbone with 6 experts
@@ -56,7 +56,7 @@ def make(folder, spec):
 
 
 def main():
-    root = Path(sys.argv[1] if len(sys.argv) > 1 else os.environ.get("GENZI_BENCH_MODELS", "/work/bench-models"))
+    root = Path(sys.argv[1] if len(sys.argv) > 1 else os.environ.get("GENZI_BENCH_MODELS") or os.path.expanduser("~/.cache/genzi/bench-models"))
     root.mkdir(parents=True, exist_ok=True)
     for name, spec in MODELS.items():
         folder = root / name

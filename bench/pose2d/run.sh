@@ -7,7 +7,7 @@
 #   bench/pose2d/run.sh --table FILE.jsonl                        # print the table of an earlier run again
 #
 # Makes the random-weight model folders if missing (make_vitpose_models.py; ROOT = --root, else
-# $GENZI_BENCH_MODELS, else /work/bench-models; about 850 MB), then for each model and batch runs
+# $GENZI_BENCH_MODELS, else ~/.cache/genzi/bench-models; about 850 MB), then for each model and batch runs
 # transformers_vitpose_bench.py, then genzi_vitpose_bench, each in a fresh process with the same threads, seeded
 # input and dtype, and prints both median times, genzi/transformers and both peak RSS. Every JSON line goes to
 # --out (default ROOT/results/pose2d-<UTC time>.jsonl). Defaults: 2 threads, 1 warm-up and 3 timed calls, fp32.
@@ -18,7 +18,7 @@ here="$repo/bench/pose2d"
 python="$repo/.venv-oracles-pose/bin/python"
 threads=2 repeats=3 warmup=1 dtype=fp32 batches=1,4 models=vitpose-base-simple,vitpose-plus-base
 bin="$repo/build/bin/genzi_vitpose_bench"
-root="${GENZI_BENCH_MODELS:-/work/bench-models}"
+root="${GENZI_BENCH_MODELS:-$HOME/.cache/genzi/bench-models}"
 out="" table="" validate=0
 
 while [[ $# -gt 0 ]]; do
