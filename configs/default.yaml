@@ -51,8 +51,11 @@ pose2d:                        # real mode's 2D pose model (genzi generate --pos
   dataset_index: -1            # ViTPose+ expert (-1: the model's default, 0 = COCO); plain ViTPose ignores it
   onnx_input_width: 192        # top-down ONNX models: the graph's input size (OpenCV cannot read it from the file)
   onnx_input_height: 256
+  simcc_score: min             # ONNX SimCC models: min of the x and y maxima (mmpose) or mean (rtmlib, DWPose ports)
 
 lift:
+  init: triangulated           # where a fit starts: triangulated (genzi: the torso triangulated across the views,
+                               # see lift/fit_setup.h) | reference (halfway between the cameras and the point, spec §2.5)
   placement_axes: xz           # reference smplx.rotation_axes
   placement_angles: [90.0, -90.0]  # reference smplx.rotation_angles (Sketchfab; PROX-S uses [90, 90])
   num_pca_comps: 12            # reference smplx.num_pca_comps (hand PCA, kept at 0)

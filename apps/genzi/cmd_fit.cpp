@@ -198,9 +198,15 @@ json fit_hypothesis(const FitContext& c, const FitArgs& args, const body::Keypoi
   input.targets = s.targets;
   input.sdf = c.sdf ? &*c.sdf : nullptr;
   const body::Vposer* vposer = c.vposer ? &*c.vposer : nullptr;
-  input.init = c.init ? *c.init
-                      : lift::reference_start(c.views, c.config, vposer ? body::PoseSpace::vposer : body::PoseSpace::axis_angle,
-                                              c.model.options().num_betas);
+  if (c.init) {
+    input.init = *c.init;
+  } else {
+    const lift::FitStart start = lift::fit_start(c.model, c.config, c.views, s,
+                                                 vposer ? body::PoseSpace::vposer : body::PoseSpace::axis_angle);
+    log::info("hypothesis " + std::to_string(hypothesis.id) + ": " + start.method + " start (" + start.detail + ")");
+    input.init = start.state;
+    summary["start"] = {{"method", start.method}, {"detail", start.detail}};
+  }
   if (c.init) input.joints3d_init = lift::state_body(c.model, vposer, *c.init).joints[0];
   input.interaction_point = c.views.point_world;
   const lift::BodyFit fit = lift::fit_body(input, lift::FitOptions::from_config(c.config, args.stage));

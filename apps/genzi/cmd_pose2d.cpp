@@ -49,6 +49,7 @@ struct Pose2dArgs {
   std::string overlay_file;
   std::optional<std::int64_t> dataset_index;
   std::string input_size;
+  std::string simcc_score = "min";
   std::string layout;
   genzi::cli::ModelFlags flags;
 };
@@ -146,9 +147,12 @@ void run_pose2d(const Pose2dArgs& args) {
       options.onnx_input_width = size[0];
       options.onnx_input_height = size[1];
     }
+    options.simcc_score = pose2d::parse_simcc_score(args.simcc_score, "--simcc-score");
   } else {
     require(args.input_size.empty(), "a ViTPose folder states its own input size",
             {.field = "--input-size", .value = args.input_size, .expected = "--input-size only with an .onnx --model"});
+    require(args.simcc_score == "min", "a ViTPose folder gives heatmaps, not SimCC vectors",
+            {.field = "--simcc-score", .value = args.simcc_score, .expected = "--simcc-score only with an .onnx --model"});
   }
 
   const Image8 image = to_rgb(read_image(args.image_file));
@@ -219,6 +223,8 @@ void add_pose2d_command(CLI::App& app) {
   cmd->add_option("--overlay", args->overlay_file, "PNG of the image with the keypoints drawn");
   cmd->add_option("--dataset-index", args->dataset_index, "ViTPose+ expert (0 COCO, the default)");
   cmd->add_option("--input-size", args->input_size, "ONNX input WIDTHxHEIGHT (default 192x256)");
+  cmd->add_option("--simcc-score", args->simcc_score,
+                  "ONNX SimCC models: min of the x and y maxima (mmpose, the default) or mean (rtmlib, DWPose ports)");
   cmd->add_option("--layout", args->layout, "force the keypoint layout (default: from the keypoint count)");
   genzi::cli::add_model_flags(*cmd, args->flags);
   cmd->callback([args] { run_pose2d(*args); });

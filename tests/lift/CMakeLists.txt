@@ -22,7 +22,7 @@ list(APPEND GENZI_LIFT_TEST_TORCH_SOURCES fit_outputs_test.cpp fit_command_test.
 # --- end keypoints, fit outputs, overlays ---
 
 # --- the fit ---
-list(APPEND GENZI_LIFT_TEST_TORCH_SOURCES fit_test.cpp)
+list(APPEND GENZI_LIFT_TEST_TORCH_SOURCES fit_test.cpp triangulation_test.cpp)
 # --- end the fit ---
 
 # --- placement ---

@@ -93,6 +93,12 @@ TEST(Keypoints, AcceptanceNeedsMinJointsAtTheThreshold) {
   EXPECT_FALSE(accept_view(t, {.score_thresh = 0.3, .min_joints = 1}));
 }
 
+TEST(Keypoints, OnlyCocoSeventeenLacksFitTargets) {
+  EXPECT_EQ(fit_targets_without_keypoint("coco17"), (std::vector<std::string>{"left_foot", "right_foot"}));
+  for (const char* layout : {"halpe26", "halpe68", "coco_wholebody133"})
+    EXPECT_TRUE(fit_targets_without_keypoint(layout).empty()) << layout;
+}
+
 TEST(Keypoints, CocoSeventeenCanPassWithoutToes) {
   ViewKeypoints d = indexed_detection(0, 17);
   for (Keypoint2d& k : d.keypoints) k.score = 0.8;

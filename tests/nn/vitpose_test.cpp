@@ -78,6 +78,16 @@ TEST(VitPose, ClassicDecoderMatchesTransformers) {
   EXPECT_LT(max_abs_difference(model.heatmaps(expected.at("pixel_values")), expected.at("heatmaps")), kTolerance);
 }
 
+TEST(VitPose, ClassicDecoderRunsInBfloat16) {
+  const auto expected = reference("classic");
+  const VitPoseForPoseEstimation model = load_vitpose(oracle_dir() / "classic", at::kBFloat16);
+  const at::Tensor heatmaps = model.heatmaps(expected.at("pixel_values").to(at::kBFloat16));
+  EXPECT_EQ(heatmaps.scalar_type(), at::kBFloat16);
+  // bfloat16 keeps 8 bits of mantissa: a few per cent of the maps' range.
+  const double range = expected.at("heatmaps").abs().max().item<double>();
+  EXPECT_LT(max_abs_difference(heatmaps, expected.at("heatmaps")), 0.05 * range);
+}
+
 TEST(VitPose, MixtureOfExpertsMatchesTransformersPerDatasetIndex) {
   const auto expected = reference("moe");
   const VitPoseForPoseEstimation model = load_vitpose(oracle_dir() / "moe");

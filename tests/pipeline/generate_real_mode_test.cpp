@@ -81,6 +81,7 @@ TEST(GenerateRealMode, RunsEveryStepOnTinyRandomModels) {
   EXPECT_EQ(run["models"]["sd"]["kind"], "SD inpainting (other)");
   EXPECT_EQ(run["models"]["sd"]["dtype"], "fp32");
   EXPECT_EQ(run["models"]["pose"]["layout"], "coco17");
+  EXPECT_EQ(run["models"]["pose"]["fit_targets_without_keypoint"], json::array({"left_foot", "right_foot"}));
   EXPECT_NE(run["models"]["clip"]["kind"].get<std::string>().find("CLIP"), std::string::npos);
   EXPECT_EQ(run["ranking"]["method"], "clip");
   EXPECT_EQ(run["ranking"]["prompt"], "a woman, sitting in the armchair");
@@ -95,7 +96,20 @@ TEST(GenerateRealMode, RunsEveryStepOnTinyRandomModels) {
 
   const json metrics = read_json(request.out_dir / "results" / "rank_00" / "metrics.json");
   EXPECT_TRUE(metrics.contains("clip_score")) << metrics.dump();
+  ASSERT_TRUE(metrics.contains("clip_view_cosines")) << metrics.dump();
+  const auto cosines = metrics["clip_view_cosines"].get<std::vector<double>>();
+  EXPECT_EQ(cosines.size(), read_json(request.out_dir / "views" / "views.json")["views"].size());
+  double sum = 0;
+  for (double cosine : cosines) sum += cosine;
+  EXPECT_NEAR(metrics["clip_score"].get<double>(), sum / double(cosines.size()), 1e-12);
+  // The evaluation's aggregates over the fits of each stage (spec §8.4).
+  const json& stage0 = run["clip"]["stage0"];
+  ASSERT_GT(stage0["fits"].get<int>(), 0) << run["clip"].dump();
+  EXPECT_LE(stage0["mean_of_all"].get<double>(), stage0["mean_of_max"].get<double>());
+  EXPECT_EQ(run["clip"]["prompt"], "a woman, sitting in the armchair");
   EXPECT_TRUE(fs::exists(request.out_dir / "report.html"));
+  EXPECT_NE(read_file(request.out_dir / "report.html").find("left_foot, right_foot (fitted without those targets)"),
+            std::string::npos);
 }
 
 TEST(GenerateRealMode, NoAcceptedPersonEndsWithNoResults) {

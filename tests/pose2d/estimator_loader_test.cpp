@@ -115,6 +115,25 @@ TEST(EstimatorLoader, OnnxFileRunsThroughOpenCv) {
   const Image8 image = test_image();
   expect_same_keypoints(estimator->estimate(image, kBox), direct.estimate(image, kBox));
   EXPECT_EQ(estimator->describe().at("input").at("width"), 48);
+  EXPECT_EQ(estimator->describe().at("decode").at("score"), "min");
+
+  options.simcc_score = SimccScore::kMean;
+  config.simcc_score = SimccScore::kMean;
+  const PoseDetection mean = load_estimator(file, options)->estimate(image, kBox);
+  expect_same_keypoints(mean, OnnxTopDownEstimator(file, config).estimate(image, kBox));
+  const PoseDetection min = estimator->estimate(image, kBox);
+  for (std::size_t i = 0; i < min.keypoints.size(); ++i) {
+    EXPECT_GE(mean.keypoints[i].score, min.keypoints[i].score) << i;
+    // The same argmax; only a keypoint that mmpose marks invalid (score <= 0) moves.
+    if (min.keypoints[i].score > 0) EXPECT_DOUBLE_EQ(mean.keypoints[i].x, min.keypoints[i].x) << i;
+  }
+}
+
+TEST(EstimatorLoader, SimccScoreRuleIsMinOrMean) {
+  EXPECT_EQ(parse_simcc_score("min", "f"), SimccScore::kMin);
+  EXPECT_EQ(parse_simcc_score("mean", "f"), SimccScore::kMean);
+  EXPECT_EQ(simcc_score_name(SimccScore::kMean), "mean");
+  test::expect_error([] { parse_simcc_score("max", "pose2d.simcc_score"); }, {"pose2d.simcc_score", "max", "min", "mean"});
 }
 
 TEST(EstimatorLoader, AnythingElseNamesThePathAndWhatWasExpected) {

@@ -15,7 +15,7 @@ list(APPEND GENZI_LIFT_TORCH_SOURCES self_penetration.cpp)
 # --- end self-penetration ---
 
 # --- keypoints, fit outputs, overlays ---
-list(APPEND GENZI_LIFT_SOURCES keypoints.cpp skeleton_overlay.cpp)
+list(APPEND GENZI_LIFT_SOURCES keypoints.cpp skeleton_overlay.cpp triangulation.cpp)
 list(APPEND GENZI_LIFT_TORCH_SOURCES fit_outputs.cpp)
 # --- end keypoints, fit outputs, overlays ---
 

@@ -2,12 +2,16 @@
 
 #include <torch/torch.h>
 
+#include <Eigen/Geometry>
+#include <fmt/format.h>
+
 #include <map>
 
 #include "genzi/body/initial_state.h"
 #include "genzi/body/rotations.h"
 #include "genzi/core/error.h"
 #include "genzi/lift/skeleton_overlay.h"
+#include "genzi/lift/triangulation.h"
 #include "genzi/scene/ray_index.h"
 
 namespace genzi::lift {
@@ -43,14 +47,84 @@ AcceptedViews accept_views(const views::ViewSet& views, const body::KeypointLayo
   return out;
 }
 
-FitState reference_start(const views::ViewSet& views, const Config& config, body::PoseSpace space, int64_t num_betas) {
+namespace {
+
+Eigen::Vector3d mean_eye_of(const views::ViewSet& views) {
   require(!views.views.empty(), "no views to start a fit from", {.field = "views", .expected = "at least one view"});
   Eigen::Vector3d mean_eye = Eigen::Vector3d::Zero();
   for (const views::View& view : views.views) mean_eye += view.camera.eye;
-  mean_eye /= double(views.views.size());
+  return mean_eye / double(views.views.size());
+}
+
+}  // namespace
+
+FitState reference_start(const Eigen::Vector3d& mean_eye, const Eigen::Vector3d& point_world, const Config& config,
+                         body::PoseSpace space, int64_t num_betas) {
   const std::vector<double> angles = config.numbers("lift.placement_angles");
   const Eigen::Matrix3d r0 = body::placement_rotation(config.text("lift.placement_axes"), angles);
-  return FitState::initial(0.5 * (mean_eye + views.point_world), r0, space, num_betas);
+  return FitState::initial(0.5 * (mean_eye + point_world), r0, space, num_betas);
+}
+
+FitState reference_start(const views::ViewSet& views, const Config& config, body::PoseSpace space, int64_t num_betas) {
+  return reference_start(mean_eye_of(views), views.point_world, config, space, num_betas);
+}
+
+FitStart fit_start(const body::BodyModel& model, const Config& config, const Eigen::Vector3d& mean_eye,
+                   const Eigen::Vector3d& point_world, const std::vector<geometry::Camera>& cameras,
+                   const std::vector<ViewTargets>& targets, body::PoseSpace space) {
+  const int64_t num_betas = model.options().num_betas;
+  const std::string method = config.text("lift.init");
+  require(method == "reference" || method == "triangulated", "unknown fit start",
+          {.field = "lift.init", .value = method, .expected = "triangulated or reference"});
+  FitStart start{reference_start(mean_eye, point_world, config, space, num_betas), "reference",
+                 "halfway between the cameras and the point (spec §2.5)"};
+  if (method == "reference") return start;
+
+  TriangulationOptions options;
+  options.score_thresh = config.number("keypoints.score_thresh");
+  const auto triangulated = triangulate_targets(cameras, targets, options);
+  // The model's rest joints of the torso targets, and where the views put them.
+  const auto joints = fit_target_joints();
+  const at::Tensor rest = [&] {
+    torch::NoGradGuard no_grad;
+    return model.forward(body::BodyParams{}).joints[0].to(torch::kCPU, torch::kDouble).contiguous();
+  }();
+  const auto r = rest.accessor<double, 2>();
+  std::vector<Eigen::Vector3d> from, to;
+  for (int k = 0; k < kNumTorsoTargets; ++k) {
+    if (!triangulated[std::size_t(k)]) continue;
+    const int64_t j = joints[std::size_t(k)];
+    from.emplace_back(r[j][0], r[j][1], r[j][2]);
+    to.push_back(triangulated[std::size_t(k)]->position);
+  }
+  if (from.size() < 3) {
+    start.detail = fmt::format("the reference's start: only {} of the {} torso targets triangulated", from.size(),
+                               kNumTorsoTargets);
+    return start;
+  }
+  Eigen::Matrix3Xd src(3, Eigen::Index(from.size())), dst(3, Eigen::Index(to.size()));
+  for (std::size_t i = 0; i < from.size(); ++i) src.col(Eigen::Index(i)) = from[i], dst.col(Eigen::Index(i)) = to[i];
+  const Eigen::Matrix4d aligned = Eigen::umeyama(src, dst, /*with_scaling=*/false);
+  const Eigen::Matrix3d rotation = aligned.topLeftCorner<3, 3>();
+  const Eigen::Vector3d rest_pelvis(r[0][0], r[0][1], r[0][2]);
+  // SMPL-X rotates about the rest pelvis and then adds transl: R (x - J0) + J0 + transl = R x + t.
+  const Eigen::Vector3d transl = rotation * rest_pelvis + aligned.topRightCorner<3, 1>() - rest_pelvis;
+  const Eigen::Vector3d pelvis = rest_pelvis + transl;
+  if ((pelvis - point_world).norm() > kTriangulatedStartReach) {
+    start.detail = fmt::format("the reference's start: the triangulated pelvis lies {:.2f} m from the point",
+                               (pelvis - point_world).norm());
+    return start;
+  }
+  start.state = FitState::initial(transl, rotation, space, num_betas);
+  start.method = "triangulated";
+  start.detail = fmt::format("{} of {} torso targets triangulated; pelvis at ({:.3f}, {:.3f}, {:.3f})", from.size(),
+                             kNumTorsoTargets, pelvis.x(), pelvis.y(), pelvis.z());
+  return start;
+}
+
+FitStart fit_start(const body::BodyModel& model, const Config& config, const views::ViewSet& views,
+                   const AcceptedViews& accepted, body::PoseSpace space) {
+  return fit_start(model, config, mean_eye_of(views), views.point_world, accepted.cameras, accepted.targets, space);
 }
 
 body::BodyParams state_params(const body::BodyModel& model, const body::Vposer* vposer, const FitState& state) {

@@ -35,6 +35,29 @@ AcceptanceRule acceptance_rule(const Config& config);  // keypoints.score_thresh
 // The reference's start (spec §2.5): halfway between the mean eye and the point, the placement rotation of
 // lift.placement_axes / lift.placement_angles, z0 or a zero pose, zero betas.
 FitState reference_start(const views::ViewSet& views, const Config& config, body::PoseSpace space, int64_t num_betas);
+FitState reference_start(const Eigen::Vector3d& mean_eye, const Eigen::Vector3d& point_world, const Config& config,
+                         body::PoseSpace space, int64_t num_betas);
+
+// Where a fit without a prior starts (lift.init):
+//   reference     the reference's start above;
+//   triangulated  genzi's: the torso targets (pelvis, hips, neck, shoulders) are triangulated across the views
+//                 (triangulation.h), and the model's rest torso is aligned to them by a rotation about the rest
+//                 pelvis (as SMPL-X applies global_orient) and a translation; pose z0 or zero, zero betas. The
+//                 reference's start stands in when fewer than 3 torso targets triangulate or the pelvis lands
+//                 more than kTriangulatedStartReach from the point.
+// The reference's start leaves the body between the cameras and the point, facing a fixed direction, and the
+// robust 2D terms can then settle at a wrong depth or facing (the lifting benchmark's stairs cases).
+inline constexpr double kTriangulatedStartReach = 2.0;  // m
+struct FitStart {
+  FitState state;
+  std::string method;  // "reference" | "triangulated"
+  std::string detail;  // why, and what was triangulated
+};
+FitStart fit_start(const body::BodyModel& model, const Config& config, const Eigen::Vector3d& mean_eye,
+                   const Eigen::Vector3d& point_world, const std::vector<geometry::Camera>& cameras,
+                   const std::vector<ViewTargets>& targets, body::PoseSpace space);
+FitStart fit_start(const body::BodyModel& model, const Config& config, const views::ViewSet& views,
+                   const AcceptedViews& accepted, body::PoseSpace space);
 
 // The body of a state, posed as the fit poses it: 6D orientation, VPoser-decoded (vposer given) or axis-angle
 // body pose, mean hands. No gradients.

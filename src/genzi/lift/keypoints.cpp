@@ -7,6 +7,7 @@
 #include <set>
 #include <string>
 
+#include "genzi/body/vertex_joints.h"
 #include "genzi/core/atomic_file.h"
 #include "genzi/core/error.h"
 
@@ -106,7 +107,15 @@ json keypoint_list(const ViewKeypoints& view) {
 }
 
 // The detection's version of Halpe-26 point `halpe` (one of those the fitting pairs use).
+// Whether `layout` has (or can make, as a midpoint) the Halpe-26 point `halpe`.
+bool layout_has_point(std::string_view layout, int64_t halpe) {
+  if (layout == "halpe26" || layout == "halpe68" || halpe < kNumCocoBody) return true;
+  if (halpe == kHalpeHip || halpe == kHalpeNeck) return true;
+  return layout == "coco_wholebody133" && (halpe == kHalpeLeftBigToe || halpe == kHalpeRightBigToe);
+}
+
 Keypoint2d halpe_point(std::string_view layout, const std::vector<Keypoint2d>& points, int64_t halpe) {
+  if (!layout_has_point(layout, halpe)) return Keypoint2d{};  // COCO-17's big toes: not detected
   const bool halpe_layout = layout == "halpe26" || layout == "halpe68";
   if (halpe_layout || halpe < kNumCocoBody) return points[std::size_t(halpe)];
   const auto midpoint = [&](int64_t a, int64_t b) {
@@ -116,11 +125,7 @@ Keypoint2d halpe_point(std::string_view layout, const std::vector<Keypoint2d>& p
   };
   if (halpe == kHalpeHip) return midpoint(kCocoLeftHip, kCocoRightHip);
   if (halpe == kHalpeNeck) return midpoint(kCocoLeftShoulder, kCocoRightShoulder);
-  if (layout == "coco_wholebody133") {
-    if (halpe == kHalpeLeftBigToe) return points[kWholeBodyLeftBigToe];
-    if (halpe == kHalpeRightBigToe) return points[kWholeBodyRightBigToe];
-  }
-  return Keypoint2d{};  // COCO-17's big toes: not detected
+  return points[std::size_t(halpe == kHalpeLeftBigToe ? kWholeBodyLeftBigToe : kWholeBodyRightBigToe)];
 }
 
 }  // namespace
@@ -130,6 +135,14 @@ std::array<int64_t, kNumFitTargets> fit_target_joints() {
   const auto pairs = fit_pairs();
   for (int i = 0; i < kNumFitTargets; ++i) joints[std::size_t(i)] = pairs[std::size_t(i)].smplx_joint;
   return joints;
+}
+
+std::vector<std::string> fit_targets_without_keypoint(std::string_view layout) {
+  std::vector<std::string> missing;
+  for (const body::JointKeypointPair& pair : fit_pairs())
+    if (!layout_has_point(layout, pair.halpe_keypoint))
+      missing.emplace_back(body::kJointNames[std::size_t(pair.smplx_joint)]);
+  return missing;
 }
 
 KeypointFile read_keypoints_json(const std::filesystem::path& path) {

@@ -22,6 +22,7 @@
 #include <array>
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "genzi/body/keypoint_tables.h"
@@ -33,6 +34,9 @@ inline constexpr int kNumLimbTargets = 11;
 inline constexpr int kNumFitTargets = kNumTorsoTargets + kNumLimbTargets;  // torso first, then limbs
 // The SMPL-X joint of each target (kTorsoPairs then kLimbPairs).
 std::array<int64_t, kNumFitTargets> fit_target_joints();
+// The SMPL-X joints among the targets that `layout` has no keypoint for (COCO-17: left_foot and right_foot,
+// which the reference fits to the big toes); their targets always get score 0.
+std::vector<std::string> fit_targets_without_keypoint(std::string_view layout);
 
 struct Keypoint2d {
   double x = 0, y = 0;  // pixels

@@ -17,6 +17,7 @@
 #include "genzi/eval/physical.h"
 #include "genzi/eval/pose_error.h"
 #include "genzi/eval/roc.h"
+#include "genzi/lift/fit_setup.h"
 #include "genzi/lift/synthetic_fullsize.h"
 #include "genzi/scene/sdf_torch.h"
 
@@ -36,14 +37,6 @@ eval::Joints body_joints(const at::Tensor& joints) {
   const auto a = j.accessor<double, 2>();
   eval::Joints out(kScoredJoints, 3);
   for (int64_t i = 0; i < kScoredJoints; ++i) out.row(i) << a[i][0], a[i][1], a[i][2];
-  return out;
-}
-
-std::vector<Eigen::Vector3f> vertex_list(const at::Tensor& vertices) {
-  const at::Tensor v = vertices.to(torch::kCPU, torch::kFloat32).contiguous();
-  const auto a = v.accessor<float, 2>();
-  std::vector<Eigen::Vector3f> out(std::size_t(v.size(0)));
-  for (int64_t i = 0; i < v.size(0); ++i) out[std::size_t(i)] = {a[i][0], a[i][1], a[i][2]};
   return out;
 }
 
@@ -119,11 +112,11 @@ FitScore fit_and_score(const SyntheticCase& c, const SyntheticObservations& obse
   const scene::SdfTensor sdf(c.sdf, model.data().device());
   input.sdf = &sdf;
   input.interaction_point = c.point_world;
-  // The reference's start (spec §2.5): halfway between the eyes' centroid and the point, the preset rotation.
-  const std::vector<double> angles = config.numbers("lift.placement_angles");
-  const Eigen::Matrix3d r0 = body::placement_rotation(config.text("lift.placement_axes"), angles);
-  input.init = FitState::initial(0.5 * (mean_eye + c.point_world), r0, body::PoseSpace::axis_angle,
-                                 model.options().num_betas);
+  // As the pipeline starts a fit without a prior (lift.init); the eyes' centroid is that of every selected view.
+  const FitStart begin = fit_start(model, config, mean_eye, c.point_world, input.cameras, input.targets,
+                                   body::PoseSpace::axis_angle);
+  input.init = begin.state;
+  log::info(fmt::format("{}: {} start ({})", c.spec.name, begin.method, begin.detail));
 
   FitOptions options = FitOptions::from_config(config, 0);
   options.learn_view_weights = learn_view_weights;
@@ -141,6 +134,7 @@ FitScore fit_and_score(const SyntheticCase& c, const SyntheticObservations& obse
   score.timings = fit.timings;
   score.view_weights = fit.view_weights;
   score.failure = fit.failure;
+  score.start = begin.method + ": " + begin.detail;
   return score;
 }
 
@@ -265,6 +259,7 @@ std::string benchmark_json(const BenchmarkReport& report) {
                   {"contact", c.learned.contact},
                   {"seconds", c.learned.seconds},
                   {"timings", timings_json(c.learned.timings)},
+                  {"start", c.learned.start},
                   {"failure", c.learned.failure ? json(*c.learned.failure) : json(nullptr)}};
     entry["mpjpe_mm_fixed_weights"] = c.fixed ? json(c.fixed->mpjpe_mm) : json(nullptr);
     entry["pa_mpjpe_mm_fixed_weights"] = c.fixed ? json(c.fixed->pa_mpjpe_mm) : json(nullptr);

@@ -41,6 +41,7 @@ struct FitScore {
   FitTimings timings;
   std::vector<double> view_weights;  // per fitted view
   std::optional<std::string> failure;
+  std::string start;  // the fit start's method and detail (fit_setup.h)
 };
 
 struct CaseResult {

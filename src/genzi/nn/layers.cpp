@@ -60,4 +60,8 @@ at::Tensor activate(Activation activation, const at::Tensor& x) {
   return x;
 }
 
+at::Tensor activate_(Activation activation, at::Tensor x) {
+  return activation == Activation::silu ? at::silu_(x) : activate(activation, x);
+}
+
 }  // namespace genzi::nn

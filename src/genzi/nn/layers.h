@@ -50,5 +50,7 @@ enum class Activation { gelu, quick_gelu, silu };
 // Throws genzi::Error naming `file` and `field` for a name genzi does not implement.
 Activation activation_from_name(const std::string& name, const std::string& file, const std::string& field);
 at::Tensor activate(Activation activation, const at::Tensor& x);
+// The same, overwriting `x` where libtorch has an in-place kernel (silu): for fresh intermediates only.
+at::Tensor activate_(Activation activation, at::Tensor x);
 
 }  // namespace genzi::nn

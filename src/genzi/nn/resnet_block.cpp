@@ -3,10 +3,11 @@
 namespace genzi::nn {
 
 at::Tensor ResnetBlock2D::operator()(const at::Tensor& x, const at::Tensor& temb) const {
-  at::Tensor h = conv1(activate(activation, norm1(x)));
-  if (time_emb_proj && temb.defined()) h = h + (*time_emb_proj)(activate(activation, temb)).unsqueeze(-1).unsqueeze(-1);
-  h = conv2(activate(activation, norm2(h)));
-  return (conv_shortcut ? (*conv_shortcut)(x) : x) + h;
+  // Every intermediate is fresh, so activations and sums overwrite it (a UNet call allocates far less).
+  at::Tensor h = conv1(activate_(activation, norm1(x)));
+  if (time_emb_proj && temb.defined()) h.add_((*time_emb_proj)(activate(activation, temb)).unsqueeze(-1).unsqueeze(-1));
+  h = conv2(activate_(activation, norm2(h)));
+  return h.add_(conv_shortcut ? (*conv_shortcut)(x) : x);
 }
 
 ResnetBlock2D load_resnet_block(Weights& weights, const std::string& prefix, const ResnetBlockShape& shape) {

@@ -46,10 +46,11 @@ at::Tensor AttentionLayer::operator()(const at::Tensor& x, const at::Tensor& con
 
 at::Tensor BasicTransformerBlock::operator()(const at::Tensor& x, const at::Tensor& context,
                                              std::int64_t max_score_bytes, at::Tensor* cross_probs) const {
-  at::Tensor h = attn1(norm1(x), {}, max_score_bytes) + x;
-  h = attn2(norm2(h), context, max_score_bytes, cross_probs) + h;
+  // The residual sums and the gate overwrite fresh intermediates (fewer full-size allocations per call).
+  at::Tensor h = attn1(norm1(x), {}, max_score_bytes).add_(x);
+  h = attn2(norm2(h), context, max_score_bytes, cross_probs).add_(h);
   const std::vector<at::Tensor> halves = ff_in(norm3(h)).chunk(2, -1);
-  return ff_out(halves[0] * at::gelu(halves[1])) + h;
+  return ff_out(at::gelu(halves[1]).mul_(halves[0])).add_(h);
 }
 
 at::Tensor Transformer2D::operator()(const at::Tensor& x, const at::Tensor& context, CrossAttentionCapture* capture) const {
@@ -66,7 +67,7 @@ at::Tensor Transformer2D::operator()(const at::Tensor& x, const at::Tensor& cont
   }
   const auto to_image = [&](const at::Tensor& t) { return t.reshape({batch, height, width, t.size(2)}).permute({0, 3, 1, 2}).contiguous(); };
   h = linear_projection ? to_image((*proj_out_linear)(h)) : (*proj_out_conv)(to_image(h));
-  return h + x;
+  return h.add_(x);
 }
 
 Transformer2D load_transformer_2d(Weights& weights, const std::string& prefix, const Transformer2DShape& shape) {

@@ -34,9 +34,21 @@ at::Tensor VitPoseSimpleDecoder::operator()(const at::Tensor& features) const {
   return conv(at::upsample_bilinear2d(at::relu(features), c10::nullopt, /*align_corners=*/false, factors));
 }
 
+namespace {
+
+// libtorch 1.13 has no bfloat16 conv_transpose2d on the CPU ("slow_conv_transpose2d" not implemented), so a
+// bfloat16 model deconvolves in float32 and rounds the result back.
+at::Tensor deconvolve(const at::Tensor& x, const at::Tensor& weight) {
+  if (x.is_cpu() && x.scalar_type() == at::kBFloat16)
+    return at::conv_transpose2d(x.to(at::kFloat), weight.to(at::kFloat), {}, 2, 1).to(at::kBFloat16);
+  return at::conv_transpose2d(x, weight, {}, 2, 1);
+}
+
+}  // namespace
+
 at::Tensor VitPoseClassicDecoder::operator()(const at::Tensor& features) const {
-  const at::Tensor h = at::relu(batchnorm1(at::conv_transpose2d(features, deconv1, {}, 2, 1)));
-  return conv(at::relu(batchnorm2(at::conv_transpose2d(h, deconv2, {}, 2, 1))));
+  const at::Tensor h = at::relu(batchnorm1(deconvolve(features, deconv1)));
+  return conv(at::relu(batchnorm2(deconvolve(h, deconv2))));
 }
 
 VitPoseForPoseEstimation::VitPoseForPoseEstimation(VitPoseConfig config, VitPoseBackbone backbone, Head head)

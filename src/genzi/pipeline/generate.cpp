@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <numeric>
 #include <fmt/format.h>
 
 #include "genzi/core/atomic_file.h"
@@ -154,6 +155,18 @@ json failures_of(const std::vector<json>& summaries) {
   return out;
 }
 
+// The evaluation's CLIP aggregates (spec §8.4) over one stage's fits: MeanOfAll, the mean over every fit, and
+// MeanOfMax, the mean over prompts of each prompt's best fit, which for the one prompt of a run is its best.
+json clip_aggregates(const std::vector<json>& summaries) {
+  std::vector<double> scores;
+  for (const json& s : summaries)
+    if (fitted(s) && s["metrics"].contains("clip_score")) scores.push_back(s["metrics"]["clip_score"].get<double>());
+  if (scores.empty()) return {{"fits", 0}, {"mean_of_all", nullptr}, {"mean_of_max", nullptr}};
+  return {{"fits", scores.size()},
+          {"mean_of_all", std::accumulate(scores.begin(), scores.end(), 0.0) / double(scores.size())},
+          {"mean_of_max", *std::max_element(scores.begin(), scores.end())}};
+}
+
 }  // namespace
 
 GenerateSummary generate(const GenerateRequest& request) {
@@ -219,6 +232,8 @@ GenerateSummary generate(const GenerateRequest& request) {
   run["priors"] = json::array();
   for (std::size_t p = 0; p < keep; ++p) run["priors"].push_back(ranked0[p]["dir"]);
   run["results_from"] = refined ? "stage 1" : "stage 0";
+  if (c.clip)
+    run["clip"] = {{"prompt", c.clip_prompt}, {"stage0", clip_aggregates(stage0)}, {"stage1", clip_aggregates(stage1)}};
 
   json results = json::array();
   if (!final_ranked.empty()) {

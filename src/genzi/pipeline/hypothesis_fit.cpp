@@ -4,6 +4,8 @@
 
 #include <fmt/format.h>
 
+#include <numeric>
+
 #include "genzi/body/keypoint_tables.h"
 #include "genzi/core/atomic_file.h"
 #include "genzi/core/error.h"
@@ -53,14 +55,14 @@ void write_hypothesis_inputs(const RunContext& c, const imagine::Hypothesis& hyp
   lift::write_keypoints_json(dir / "keypoints.json", keypoints);
 }
 
-// §8.1: the mean CLIP cosine of the fitted body composited into the scene, over every view of the stage.
-double fit_clip_score(const RunContext& c, const lift::BodyFit& fit) {
+// §8.1: the CLIP cosine of the fitted body composited into the scene, in every view of the stage.
+std::vector<double> fit_clip_cosines(const RunContext& c, const lift::BodyFit& fit) {
   const scene::TriangleMesh mesh = lift::body_triangle_mesh(fit.vertices, *c.model);
   const scene::RayIndex body(mesh);  // keeps a reference to the mesh
   std::vector<Image8> renders;
   for (const views::View& view : c.views.views)
     renders.push_back(render::render_with_body(*c.renderer, body, view.camera, c.render).rgb);
-  return c.clip->score(renders, c.clip_prompt);
+  return c.clip->view_cosines(renders, c.clip_prompt);
 }
 
 lift::KeypointHypothesis keypoints_of(const imagine::Hypothesis& hypothesis) {
@@ -80,7 +82,10 @@ json metrics_json(const RunContext& c, const lift::BodyFit& fit, const lift::Acc
   json metrics = {{"non_collision", physical.non_collision}, {"contact", physical.contact}, {"min_psi", physical.min_psi},
                   {"fit_error_2d", error}, {"rank_score", fit_rank_score(error, physical.non_collision, physical.contact)}};
   if (c.clip) {
-    metrics["clip_score"] = fit_clip_score(c, fit);
+    const std::vector<double> cosines = fit_clip_cosines(c, fit);
+    // The reference's score: the mean over the views.
+    metrics["clip_score"] = std::accumulate(cosines.begin(), cosines.end(), 0.0) / double(cosines.size());
+    metrics["clip_view_cosines"] = cosines;
     metrics["clip_prompt"] = c.clip_prompt;
     metrics["rank_score"] = metrics["clip_score"];
   }
@@ -136,8 +141,11 @@ HypothesisOutcome fit_hypothesis(const RunContext& c, const imagine::Hypothesis&
     input.init = prior->state;
     input.joints3d_init = lift::state_body(*c.model, vposer, prior->state).joints[0];
   } else {
-    input.init = lift::reference_start(c.views, c.config, vposer ? body::PoseSpace::vposer : body::PoseSpace::axis_angle,
-                                       c.model->options().num_betas);
+    const lift::FitStart start = lift::fit_start(*c.model, c.config, c.views, accepted,
+                                                 vposer ? body::PoseSpace::vposer : body::PoseSpace::axis_angle);
+    log::info(fmt::format("{}: {} start ({})", name, start.method, start.detail));
+    input.init = start.state;
+    summary["start"] = {{"method", start.method}, {"detail", start.detail}};
   }
   const lift::BodyFit fit = lift::fit_body(input, lift::FitOptions::from_config(c.config, stage));
 

@@ -1,5 +1,6 @@
 #include "genzi/pipeline/run_context.h"
 
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include <cmath>
@@ -11,6 +12,7 @@
 #include "genzi/core/log.h"
 #include "genzi/imagine/diffusion_source.h"
 #include "genzi/imagine/template_source.h"
+#include "genzi/lift/keypoints.h"
 #include "genzi/nn/device_dtype.h"
 #include "genzi/nn/model_check.h"
 #include "genzi/pose2d/estimator_loader.h"
@@ -88,8 +90,14 @@ void load_real_models(RunContext& c, const GenerateRequest& request) {
   if (c.config.integer("pose2d.dataset_index") >= 0) pose.dataset_index = c.config.integer("pose2d.dataset_index");
   pose.onnx_input_width = c.config.integer("pose2d.onnx_input_width");
   pose.onnx_input_height = c.config.integer("pose2d.onnx_input_height");
+  pose.simcc_score = pose2d::parse_simcc_score(c.config.text("pose2d.simcc_score"), "pose2d.simcc_score");
   c.pose = pose2d::load_estimator(m.pose_dir, pose);
   c.models["pose"] = c.pose->describe();
+  if (const auto missing = lift::fit_targets_without_keypoint(c.pose->layout()); !missing.empty()) {
+    c.models["pose"]["fit_targets_without_keypoint"] = missing;
+    log::warn(fmt::format("the pose model's {} layout has no keypoint for {}: those fitting targets are left out",
+                          c.pose->layout(), fmt::join(missing, ", ")));
+  }
   const imagine::DiffusionSourceOptions options = imagine::DiffusionSourceOptions::from_config(c.config);
   if (!m.clip_dir.empty()) {
     log::info("loading the CLIP model " + m.clip_dir);
@@ -123,6 +131,8 @@ json run_inputs(const GenerateRequest& request) {
 
 RunContext load_run_context(const GenerateRequest& request) {
   check_model_selection(request.models);
+  if (request.models.real())  // a config typo fails before the scene is loaded, not after
+    pose2d::parse_simcc_score(request.config.text("pose2d.simcc_score"), "pose2d.simcc_score");
   RunContext c;
   c.request = &request;
   c.config = request.config;

@@ -97,6 +97,20 @@ exporting::ReportData report_data(const RunContext& c, const RunRecord& record, 
     data.facts.push_back({role + " model", plain ? fmt::format("{} ({}, {} on {})", model.value("folder", ""), model.value("kind", ""),
                                                                model.value("dtype", ""), model.value("device", ""))
                                                  : model.dump()});
+    if (model.contains("fit_targets_without_keypoint"))
+      data.facts.push_back({role + " model's layout lacks",
+                            fmt::format("{} (fitted without those targets)",
+                                        fmt::join(model.at("fit_targets_without_keypoint").get<std::vector<std::string>>(), ", "))});
+  }
+  if (run.contains("clip")) {
+    for (const char* stage : {"stage0", "stage1"}) {
+      const json& a = run.at("clip").at(stage);
+      if (a.value("fits", 0) == 0) continue;
+      data.facts.push_back({fmt::format("CLIP, stage {}", stage[5]),
+                            fmt::format("mean of all {:.4f}, mean of max {:.4f} over {} fits (\"{}\")",
+                                        a.at("mean_of_all").get<double>(), a.at("mean_of_max").get<double>(),
+                                        a.at("fits").get<int>(), run.at("clip").value("prompt", ""))});
+    }
   }
   for (const json& note : run.value("config_notes", json::array())) data.facts.push_back({"lighter config", note.get<std::string>()});
   for (const views::View& view : c.views.views) data.view_images.push_back(fmt::format("views/view_{:03d}.png", view.id));

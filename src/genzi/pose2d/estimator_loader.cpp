@@ -106,6 +106,7 @@ std::unique_ptr<Estimator> load_estimator(const fs::path& path, const EstimatorO
     OnnxTopDownConfig config;
     config.input_width = options.onnx_input_width;
     config.input_height = options.onnx_input_height;
+    config.simcc_score = options.simcc_score;
     config.layout = options.layout;
     return std::make_unique<OnnxTopDownEstimator>(path, config);
   }

@@ -12,6 +12,7 @@
 #include <string>
 
 #include "genzi/pose2d/estimator.h"
+#include "genzi/pose2d/mmpose_codec.h"
 
 namespace genzi::pose2d {
 
@@ -22,6 +23,7 @@ struct EstimatorOptions {
   std::optional<std::int64_t> dataset_index;
   int onnx_input_width = 192;   // ONNX: the graph's input size (OpenCV cannot report it)
   int onnx_input_height = 256;
+  SimccScore simcc_score = SimccScore::kMin;  // ONNX SimCC models: how the x and y maxima make one score
   std::string layout;           // force a keypoint layout; empty: from the model's keypoint count
 };
 

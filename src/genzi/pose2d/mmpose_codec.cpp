@@ -35,6 +35,15 @@ lift::Keypoint2d crop_to_image(const TopDownCrop& crop, double u, double v, doub
           v / crop.input_height * crop.size[1] + crop.center[1] - crop.size[1] * 0.5, score};
 }
 
+SimccScore parse_simcc_score(const std::string& text, const std::string& field) {
+  if (text == "min") return SimccScore::kMin;
+  require(text == "mean", "unknown SimCC score rule",
+          {.field = field, .value = text, .expected = "min (mmpose) or mean (rtmlib / DWPose ports)"});
+  return SimccScore::kMean;
+}
+
+std::string simcc_score_name(SimccScore score) { return score == SimccScore::kMin ? "min" : "mean"; }
+
 std::vector<lift::Keypoint2d> decode_simcc(const std::vector<float>& simcc_x, const std::vector<float>& simcc_y,
                                            int num_keypoints, double split_ratio, SimccScore score,
                                            const TopDownCrop& crop) {

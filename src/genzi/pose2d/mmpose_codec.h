@@ -9,6 +9,7 @@
 //   as mmpose's three-point get_warp_matrix), warped with cv::warpAffine, bilinear, border 0.
 // Back to the image: x = u / W * w + cx - w / 2,  y = v / H * h + cy - h / 2.
 #include <array>
+#include <string>
 #include <vector>
 
 #include "genzi/lift/keypoints.h"
@@ -30,6 +31,9 @@ lift::Keypoint2d crop_to_image(const TopDownCrop& crop, double u, double v, doub
 // How SimCC turns the two 1D maxima into one score: mmpose's get_simcc_maximum takes the smaller one
 // (kMin); rtmlib and some DWPose ports take their mean (kMean).
 enum class SimccScore { kMin, kMean };
+// "min" or "mean"; anything else throws genzi::Error naming `field`.
+SimccScore parse_simcc_score(const std::string& text, const std::string& field);
+std::string simcc_score_name(SimccScore score);
 
 // simcc_x: K x Lx, simcc_y: K x Ly (row-major). Location = first argmax / split_ratio (input pixels); a
 // keypoint whose score is <= 0 gets location (-1, -1) before the mapping back, as mmpose marks it.

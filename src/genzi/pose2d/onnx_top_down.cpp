@@ -145,7 +145,7 @@ PoseDetection OnnxTopDownEstimator::estimate(const Image8& image, const std::arr
 nlohmann::json OnnxTopDownEstimator::describe() const {
   nlohmann::json decode = simcc_ ? nlohmann::json{{"kind", "simcc"},
                                                   {"split_ratio", config_.simcc_split_ratio},
-                                                  {"score", config_.simcc_score == SimccScore::kMin ? "min" : "mean"}}
+                                                  {"score", simcc_score_name(config_.simcc_score)}}
                                  : nlohmann::json{{"kind", "heatmap"}};
   return {{"backend", "onnx_top_down (OpenCV dnn " CV_VERSION ")"},
           {"model", file_.string()},
