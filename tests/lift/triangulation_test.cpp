@@ -141,6 +141,22 @@ TEST(TriangulatedStart, RecoversTheTorsoPlacementOfTheViews) {
   EXPECT_EQ(few.method, "reference");
   EXPECT_NE(few.detail.find("2 of the 6 torso targets"), std::string::npos) << few.detail;
   EXPECT_EQ(few.state.transl, reference.transl);
+  // Pelvis and hips alone lie on about one line: no rotation can be read from them.
+  std::vector<ViewTargets> lower_only = targets;
+  for (ViewTargets& t : lower_only)
+    for (int k = 3; k < 6; ++k) t.score[std::size_t(k)] = 0.1;
+  const FitStart lower = fit_start(standin(), config, mean_eye, point, cameras, lower_only, body::PoseSpace::axis_angle);
+  EXPECT_EQ(lower.method, "reference");
+  EXPECT_NE(lower.detail.find("3 of pelvis and hips, 0 of neck and shoulders"), std::string::npos) << lower.detail;
+  // Points of both groups, but on one line (a detector that put them all on the spine).
+  FitJoints line = points_around_centre();
+  for (int k : {0, 3, 4}) line[std::size_t(k)] = Eigen::Vector3d(0.05, -0.02, 0.4 + 0.2 * k);
+  std::vector<ViewTargets> on_a_line = exact_targets(cameras, line);
+  for (ViewTargets& t : on_a_line)
+    for (int k : {1, 2, 5}) t.score[std::size_t(k)] = 0.1;
+  const FitStart collinear = fit_start(standin(), config, mean_eye, point, cameras, on_a_line, body::PoseSpace::axis_angle);
+  EXPECT_EQ(collinear.method, "reference");
+  EXPECT_NE(collinear.detail.find("nearly on one line"), std::string::npos) << collinear.detail;
   const FitStart far = fit_start(standin(), config, mean_eye, Eigen::Vector3d(3, 0, 0.9), cameras, targets,
                                  body::PoseSpace::axis_angle);
   EXPECT_EQ(far.method, "reference");

@@ -3,6 +3,7 @@
 #include <torch/torch.h>
 
 #include <Eigen/Geometry>
+#include <Eigen/SVD>
 #include <fmt/format.h>
 
 #include <map>
@@ -91,19 +92,31 @@ FitStart fit_start(const body::BodyModel& model, const Config& config, const Eig
   }();
   const auto r = rest.accessor<double, 2>();
   std::vector<Eigen::Vector3d> from, to;
+  int lower = 0, upper = 0;  // of pelvis and hips (targets 0-2), of neck and shoulders (3-5)
   for (int k = 0; k < kNumTorsoTargets; ++k) {
     if (!triangulated[std::size_t(k)]) continue;
     const int64_t j = joints[std::size_t(k)];
     from.emplace_back(r[j][0], r[j][1], r[j][2]);
     to.push_back(triangulated[std::size_t(k)]->position);
+    ++(k < 3 ? lower : upper);
   }
-  if (from.size() < 3) {
-    start.detail = fmt::format("the reference's start: only {} of the {} torso targets triangulated", from.size(),
-                               kNumTorsoTargets);
+  // Pelvis and hips alone (or neck and shoulders alone) lie on about one line (COCO's pelvis and neck are exact
+  // midpoints), which leaves the rotation about that line undetermined.
+  if (from.size() < 3 || lower == 0 || upper == 0) {
+    start.detail = fmt::format("the reference's start: only {} of the {} torso targets triangulated ({} of pelvis "
+                               "and hips, {} of neck and shoulders)",
+                               from.size(), kNumTorsoTargets, lower, upper);
     return start;
   }
   Eigen::Matrix3Xd src(3, Eigen::Index(from.size())), dst(3, Eigen::Index(to.size()));
   for (std::size_t i = 0; i < from.size(); ++i) src.col(Eigen::Index(i)) = from[i], dst.col(Eigen::Index(i)) = to[i];
+  const Eigen::Matrix3Xd centred = dst.colwise() - dst.rowwise().mean();
+  const Eigen::Vector3d spread = Eigen::JacobiSVD<Eigen::Matrix3Xd>(centred).singularValues();
+  if (spread(1) < kMinTorsoSpread * spread(0)) {
+    start.detail = fmt::format("the reference's start: the triangulated torso targets lie nearly on one line "
+                               "(singular values {:.3f}, {:.3f} m)", spread(0), spread(1));
+    return start;
+  }
   const Eigen::Matrix4d aligned = Eigen::umeyama(src, dst, /*with_scaling=*/false);
   const Eigen::Matrix3d rotation = aligned.topLeftCorner<3, 3>();
   const Eigen::Vector3d rest_pelvis(r[0][0], r[0][1], r[0][2]);

@@ -43,11 +43,14 @@ FitState reference_start(const Eigen::Vector3d& mean_eye, const Eigen::Vector3d&
 //   triangulated  genzi's: the torso targets (pelvis, hips, neck, shoulders) are triangulated across the views
 //                 (triangulation.h), and the model's rest torso is aligned to them by a rotation about the rest
 //                 pelvis (as SMPL-X applies global_orient) and a translation; pose z0 or zero, zero betas. The
-//                 reference's start stands in when fewer than 3 torso targets triangulate or the pelvis lands
-//                 more than kTriangulatedStartReach from the point.
+//                 reference's start stands in when fewer than 3 torso targets triangulate, when they are all
+//                 of the pelvis and hips or all of the neck and shoulders, when they lie nearly on one line
+//                 (the second singular value of their spread under kMinTorsoSpread of the first), or when the
+//                 pelvis lands more than kTriangulatedStartReach from the point.
 // The reference's start leaves the body between the cameras and the point, facing a fixed direction, and the
 // robust 2D terms can then settle at a wrong depth or facing (the lifting benchmark's stairs cases).
 inline constexpr double kTriangulatedStartReach = 2.0;  // m
+inline constexpr double kMinTorsoSpread = 0.1;
 struct FitStart {
   FitState state;
   std::string method;  // "reference" | "triangulated"

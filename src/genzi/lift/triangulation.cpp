@@ -27,7 +27,7 @@ std::optional<Eigen::Vector3d> closest_point(const Observation& a, const Observa
   const Eigen::Vector3d w = a.origin - b.origin;
   const double d = a.unit.dot(b.unit);
   const double denominator = 1.0 - d * d;
-  if (denominator < 1e-6) return std::nullopt;
+  if (denominator < 1e-3) return std::nullopt;  // rays within about 1.8 degrees: depth barely determined
   const double s = (d * b.unit.dot(w) - a.unit.dot(w)) / denominator;
   const double t = (b.unit.dot(w) - d * a.unit.dot(w)) / denominator;
   if (s <= 0 || t <= 0) return std::nullopt;

@@ -51,8 +51,9 @@ at::Tensor attention(const at::Tensor& q, const at::Tensor& k, const at::Tensor&
       scores4.add_(mask.to(score_type));
     }
     if (options.causal) {
-      const at::Tensor rows = at::arange(begin, begin + n, at::kLong).unsqueeze(1);
-      const at::Tensor cols = at::arange(keys, at::kLong).unsqueeze(0);
+      const at::TensorOptions index_options = at::TensorOptions().dtype(at::kLong).device(scores.device());
+      const at::Tensor rows = at::arange(begin, begin + n, index_options).unsqueeze(1);
+      const at::Tensor cols = at::arange(keys, index_options).unsqueeze(0);
       scores4.masked_fill_(cols > rows, -std::numeric_limits<float>::infinity());
     }
     at::Tensor probs = prob_buffer.narrow(0, 0, groups * n * keys).view({groups, n, keys});
