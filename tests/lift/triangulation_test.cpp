@@ -53,15 +53,19 @@ std::vector<ViewTargets> exact_targets(const std::vector<geometry::Camera>& came
   return targets;
 }
 
-TEST(Triangulation, ExactViewsGiveThePoints) {
-  const auto cameras = ring_cameras();
-  const FitJoints points = points_around_centre();
-  const auto found = triangulate_targets(cameras, exact_targets(cameras, points));
+void expect_every_target_at(const std::array<std::optional<TriangulatedTarget>, kNumFitTargets>& found,
+                            const FitJoints& points, int inlier_views) {
   for (int k = 0; k < kNumFitTargets; ++k) {
     ASSERT_TRUE(found[std::size_t(k)]) << k;
     EXPECT_LT((found[std::size_t(k)]->position - points[std::size_t(k)]).norm(), 1e-9) << k;
-    EXPECT_EQ(found[std::size_t(k)]->inlier_views, 12);
+    EXPECT_EQ(found[std::size_t(k)]->inlier_views, inlier_views) << k;
   }
+}
+
+TEST(Triangulation, ExactViewsGiveThePoints) {
+  const auto cameras = ring_cameras();
+  const FitJoints points = points_around_centre();
+  expect_every_target_at(triangulate_targets(cameras, exact_targets(cameras, points)), points, 12);
 }
 
 TEST(Triangulation, OutlierViewsAreOutvoted) {
@@ -71,12 +75,7 @@ TEST(Triangulation, OutlierViewsAreOutvoted) {
   // Four of twelve views (a third) show the person shifted by a fifth of the image, each in its own direction.
   for (int v : {1, 4, 7, 10})
     for (Eigen::Vector2d& xy : targets[std::size_t(v)].xy) xy += 0.2 * Eigen::Vector2d(std::cos(v), std::sin(v));
-  const auto found = triangulate_targets(cameras, targets);
-  for (int k = 0; k < kNumFitTargets; ++k) {
-    ASSERT_TRUE(found[std::size_t(k)]) << k;
-    EXPECT_LT((found[std::size_t(k)]->position - points[std::size_t(k)]).norm(), 1e-9) << k;
-    EXPECT_EQ(found[std::size_t(k)]->inlier_views, 8);
-  }
+  expect_every_target_at(triangulate_targets(cameras, targets), points, 8);
 }
 
 TEST(Triangulation, TargetsSeenConfidentlyInTooFewViewsAreLeftOut) {

@@ -8,7 +8,6 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "genzi/body/initial_state.h"
 #include "genzi/body/model_data.h"
 #include "genzi/body/standin.h"
 #include "genzi/core/atomic_file.h"

@@ -36,8 +36,8 @@ at::Tensor VitPoseSimpleDecoder::operator()(const at::Tensor& features) const {
 
 namespace {
 
-// libtorch 1.13 has no bfloat16 conv_transpose2d on the CPU ("slow_conv_transpose2d" not implemented), so a
-// bfloat16 model deconvolves in float32 and rounds the result back.
+// libtorch 1.13's CPU conv_transpose2d rejects bfloat16 (oneDNN takes it for a forward convolution and refuses
+// the weight), so a bfloat16 model deconvolves in float32 and rounds the result back.
 at::Tensor deconvolve(const at::Tensor& x, const at::Tensor& weight) {
   if (x.is_cpu() && x.scalar_type() == at::kBFloat16)
     return at::conv_transpose2d(x.to(at::kFloat), weight.to(at::kFloat), {}, 2, 1).to(at::kBFloat16);
