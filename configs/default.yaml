@@ -40,7 +40,7 @@ render:
 sdf:
   box_size: [4.0, 4.0, 3.0]    # local box around the point (m), big enough for a person lying down
   voxel_size: 0.02             # m
-  sign: rays                   # rays (per-piece ray-parity voting, see scene/inside_test.h) | none (unsigned distance)
+  sign: rays                   # rays (per-piece ray vote, parity and winding, see scene/inside_test.h) | parity (the vote without winding) | none (unsigned distance)
   sign_reach: 1.0              # m: how far the inside vote looks along each axis
 
 keypoints:

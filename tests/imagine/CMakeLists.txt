@@ -13,14 +13,13 @@ list(APPEND GENZI_IMAGINE_TEST_SOURCES ascent_direction_test.cpp)
 # --- diffusion inpainting ---
 list(APPEND GENZI_IMAGINE_TEST_TORCH_SOURCES dynamic_mask_test.cpp dynamic_mask_observer_test.cpp
   inpaint_masks_test.cpp diffusion_inpainter_test.cpp diffusion_source_test.cpp)
-# inpaint_command_test runs `genzi inpaint` in process: cmd_inpaint.cpp and nn_flags.cpp are compiled in.
-list(APPEND GENZI_IMAGINE_TEST_TORCH_SOURCES inpaint_command_test.cpp
-  ${PROJECT_SOURCE_DIR}/apps/genzi/cmd_inpaint.cpp ${PROJECT_SOURCE_DIR}/apps/genzi/nn_flags.cpp)
+# inpaint_command_test runs `genzi inpaint` in process (genzi_commands is linked).
+list(APPEND GENZI_IMAGINE_TEST_TORCH_SOURCES inpaint_command_test.cpp)
 # --- end diffusion inpainting ---
 
 genzi_test(imagine
   SOURCES ${GENZI_IMAGINE_TEST_SOURCES}
   TORCH_SOURCES ${GENZI_IMAGINE_TEST_TORCH_SOURCES}
-  DEPS genzi_cli
+  DEPS genzi_commands
 )
 target_compile_definitions(genzi_imagine_tests PRIVATE GENZI_ORACLE_PYTHON="${PROJECT_SOURCE_DIR}/.venv-oracles/bin/python")

@@ -15,10 +15,9 @@ list(APPEND GENZI_LIFT_TEST_TORCH_SOURCES self_penetration_test.cpp)
 # --- end self-penetration ---
 
 # --- keypoints, fit outputs, overlays ---
-# fit_command_test runs `genzi fit` in process, as tests/views does for `genzi views`: cmd_fit.cpp is compiled in
-# and the CLI helpers are linked (DEPS below).
+# fit_command_test runs `genzi fit` in process, as tests/views does for `genzi views` (genzi_commands, DEPS below).
 list(APPEND GENZI_LIFT_TEST_SOURCES keypoints_test.cpp skeleton_overlay_test.cpp ${PROJECT_SOURCE_DIR}/tests/body/synthetic_model.cpp)
-list(APPEND GENZI_LIFT_TEST_TORCH_SOURCES fit_outputs_test.cpp fit_command_test.cpp ${PROJECT_SOURCE_DIR}/apps/genzi/cmd_fit.cpp)
+list(APPEND GENZI_LIFT_TEST_TORCH_SOURCES fit_outputs_test.cpp fit_command_test.cpp)
 # --- end keypoints, fit outputs, overlays ---
 
 # --- the fit ---
@@ -36,5 +35,5 @@ list(APPEND GENZI_LIFT_TEST_TORCH_SOURCES synthetic_test.cpp)
 genzi_test(lift
   SOURCES ${GENZI_LIFT_TEST_SOURCES}
   TORCH_SOURCES ${GENZI_LIFT_TEST_TORCH_SOURCES}
-  DEPS genzi_cli
+  DEPS genzi_commands
 )

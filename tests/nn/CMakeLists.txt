@@ -24,8 +24,7 @@ list(APPEND GENZI_NN_TEST_TORCH_SOURCES
   clip_model_test.cpp clip_text_model_test.cpp clip_image_processor_test.cpp clip_scorer_test.cpp
 )
 # clip_score_command_test runs `genzi clip-score` in process.
-list(APPEND GENZI_NN_TEST_TORCH_SOURCES clip_score_command_test.cpp
-  ${PROJECT_SOURCE_DIR}/apps/genzi/cmd_clip_score.cpp ${PROJECT_SOURCE_DIR}/apps/genzi/nn_flags.cpp)
+list(APPEND GENZI_NN_TEST_TORCH_SOURCES clip_score_command_test.cpp)
 # --- end CLIP text and vision ---
 
 # --- UNet ---
@@ -37,9 +36,8 @@ list(APPEND GENZI_NN_TEST_TORCH_SOURCES autoencoder_kl_test.cpp)
 # --- end VAE ---
 
 # --- model check ---
-# model_check_test runs `genzi models check` in process: cmd_models.cpp is compiled in and the CLI helpers
-# (genzi_cli) are linked.
-list(APPEND GENZI_NN_TEST_TORCH_SOURCES model_check_test.cpp ${PROJECT_SOURCE_DIR}/apps/genzi/cmd_models.cpp)
+# model_check_test runs `genzi models check` in process (genzi_commands is linked).
+list(APPEND GENZI_NN_TEST_TORCH_SOURCES model_check_test.cpp)
 # --- end model check ---
 
 # --- inpainting pipeline ---
@@ -53,7 +51,7 @@ list(APPEND GENZI_NN_TEST_TORCH_SOURCES vitpose_test.cpp)
 genzi_test(nn
   SOURCES ${GENZI_NN_TEST_SOURCES}
   TORCH_SOURCES ${GENZI_NN_TEST_TORCH_SOURCES}
-  DEPS genzi_cli
+  DEPS genzi_commands
 )
 target_compile_definitions(genzi_nn_tests PRIVATE GENZI_ORACLE_PYTHON="${PROJECT_SOURCE_DIR}/.venv-oracles/bin/python"
   GENZI_POSE_ORACLE_PYTHON="${PROJECT_SOURCE_DIR}/.venv-oracles-pose/bin/python")

@@ -69,6 +69,29 @@ TEST(InsideTest, OverlappingSolidsStaySolidWhetherOneMeshOrTwo) {
   }
 }
 
+TEST(InsideTest, OpenStairsAreSolidBelowTheirTreadsByTheirWinding) {
+  // Three 0.3 m deep, 0.2 m high steps on a ground plane of their own: below a tread only the tread above and
+  // the riser ahead are crossed (2 parity votes), both left through their front faces.
+  const TriangleMesh stairs = test::make_open_stairs(3, 1.f, 0.3f, 0.2f);
+  const TriangleMesh scene = concatenate(stairs, test::make_quad(3.f));
+  for (const TriangleMesh* mesh : {&stairs, &scene}) {
+    const RayIndex index(*mesh);
+    const InsideTest test(index);
+    for (const Vector3f& solid : {Vector3f(0.5f, 0.15f, 0.1f), Vector3f(0.5f, 0.45f, 0.3f), Vector3f(0.5f, 0.75f, 0.5f),
+                                  Vector3f(0.1f, 0.8f, 0.1f)}) {
+      EXPECT_TRUE(test.inside(solid)) << solid.transpose();
+    }
+    for (const Vector3f& air : {Vector3f(0.5f, 0.15f, 0.3f), Vector3f(0.5f, 0.45f, 0.5f), Vector3f(0.5f, -0.2f, 0.1f),
+                                Vector3f(0.5f, 1.2f, 0.3f), Vector3f(0.5f, 0.75f, 0.7f), Vector3f(1.3f, 0.45f, 0.3f)}) {
+      EXPECT_FALSE(test.inside(air)) << air.transpose();
+    }
+  }
+  // Wound the other way, the same stairs are air below and solid nowhere: the winding decides, not the shape.
+  const TriangleMesh flipped = test::flip_winding(stairs);
+  const RayIndex flipped_index(flipped);
+  EXPECT_FALSE(InsideTest(flipped_index).inside({0.5f, 0.45f, 0.3f}));
+}
+
 TEST(InsideTest, RoomAirIsFreeAndFurnitureInItIsSolid) {
   // A closed single-sheet room seen from inside (inward winding), 5 x 4 x 2.6 m, with a table-sized block.
   const TriangleMesh room = test::flip_winding(test::make_box({0.f, 0.f, 0.f}, {5.f, 4.f, 2.6f}));

@@ -131,6 +131,34 @@ TEST(RayIndex, BatchedQueriesEqualSingleOnesAcrossGeometries) {
   EXPECT_NEAR(on_floor.distance, 0.5f, 1e-6f);
 }
 
+TEST(RayIndex, AllHitsReportsEveryCrossingCoincidentOnesIncluded) {
+  // A box standing on a floor: its underside and the floor's quad lie in one plane, in two geometries.
+  const TriangleMesh box = test::make_box({-0.5f, -0.5f, 0.f}, {0.5f, 0.5f, 1.f});
+  const TriangleMesh floor = test::make_quad(3.f);
+  const std::array<const TriangleMesh*, 2> meshes{&box, &floor};
+  const RayIndex index(meshes);
+  std::vector<Ray> rays(3);
+  rays[0] = Ray{.origin = {0.1f, 0.2f, 2.f}, .direction = {0.f, 0.f, -1.f}, .tnear = 0.f, .tfar = 3.f};
+  rays[1] = Ray{.origin = {2.f, 0.2f, 0.5f}, .direction = {-1.f, 0.f, 0.f}, .tnear = 0.f, .tfar = 1.8f};  // stops inside
+  rays[2] = Ray{.origin = {2.f, 2.f, 2.f}, .direction = {0.f, 1.f, 0.f}, .tnear = 0.f, .tfar = 5.f};     // misses
+  const std::vector<std::vector<Hit>> hits = index.all_hits(rays);
+  ASSERT_EQ(hits.size(), 3u);
+  ASSERT_EQ(hits[0].size(), 3u);  // the box's top, then its underside and the floor, both at t = 2
+  EXPECT_FLOAT_EQ(hits[0][0].t, 1.f);
+  EXPECT_EQ(hits[0][0].geometry, 0u);
+  EXPECT_GT(hits[0][0].normal.z(), 0.f);
+  EXPECT_FLOAT_EQ(hits[0][1].t, 2.f);
+  EXPECT_FLOAT_EQ(hits[0][2].t, 2.f);
+  EXPECT_NE(hits[0][1].geometry, hits[0][2].geometry);
+  ASSERT_EQ(hits[1].size(), 1u);
+  EXPECT_FLOAT_EQ(hits[1][0].t, 1.5f);
+  EXPECT_TRUE(hits[2].empty());
+  // The first of them is what intersect() finds.
+  const Hit first = index.intersect(rays[0]);
+  EXPECT_EQ(first.face, hits[0][0].face);
+  EXPECT_FLOAT_EQ(first.t, hits[0][0].t);
+}
+
 TEST(RayIndex, BadInputIsAnError) {
   TriangleMesh broken = test::make_quad(1.f);
   broken.faces.push_back({0, 1, 9});

@@ -161,6 +161,7 @@ TEST(SdfBuild, SurfacesOutsideTheBoxAndUnsignedMode) {
   EXPECT_NEAR(unsigned_grid.at(5, 5, 5), 0.2f, 1e-6f);
   EXPECT_EQ(parse_sign_method("none"), SignMethod::none);
   EXPECT_EQ(parse_sign_method("rays"), SignMethod::rays);
+  EXPECT_EQ(parse_sign_method("parity"), SignMethod::parity);
   EXPECT_THROW(parse_sign_method("winding"), Error);
 
   EXPECT_THROW(build_sdf(box_index, {0, 0, 0}, {1, 1, 1}, 0.0), Error);
@@ -169,6 +170,41 @@ TEST(SdfBuild, SurfacesOutsideTheBoxAndUnsignedMode) {
   const TriangleMesh empty;
   const RayIndex empty_index(empty);
   EXPECT_THROW(build_sdf(empty_index, {0, 0, 0}, {1, 1, 1}, 0.1), Error);
+}
+
+TEST(SdfBuild, OpenStairsAreNegativeBelowTheirTreadsUnlessSignedByParityAlone) {
+  // Treads and risers only (three 0.3 m deep, 0.2 m high steps): the solid under them is signed by the winding.
+  const TriangleMesh stairs = test::make_open_stairs(3, 1.f, 0.3f, 0.2f);
+  const RayIndex index(stairs);
+  const SdfGrid grid = build_sdf(index, {0.5, 0.45, 0.3}, {1.2, 1.4, 1.0}, 0.05);
+  const SdfGrid parity = build_sdf(index, {0.5, 0.45, 0.3}, {1.2, 1.4, 1.0}, 0.05, SignMethod::parity);
+  const InsideTest inside(index);
+  int solid = 0, air = 0;
+  for (int i = 0; i < grid.dim_x; ++i) {
+    for (int j = 0; j < grid.dim_y; ++j) {
+      for (int k = 0; k < grid.dim_z; ++k) {
+        const Vector3d p = grid.node(i, j, k);
+        const int step = static_cast<int>(std::floor(p.y() / 0.3));
+        const bool under_a_tread = p.x() > 0.05 && p.x() < 0.95 && step >= 0 && step < 3 &&
+                                   std::abs(p.y() - 0.3 * (step + 0.5)) < 0.1 && p.z() > 0.02 &&
+                                   p.z() < 0.2 * (step + 1) - 0.05;
+        const bool above_a_tread = step >= 0 && step < 3 && p.z() > 0.2 * (step + 1) + 0.05;
+        if (under_a_tread) {
+          EXPECT_LT(grid.at(i, j, k), 0.f) << p.transpose();
+          EXPECT_GT(parity.at(i, j, k), 0.f) << p.transpose();
+          EXPECT_TRUE(inside.inside(p.cast<float>())) << p.transpose();
+          ++solid;
+        }
+        if (above_a_tread) {
+          EXPECT_GT(grid.at(i, j, k), 0.f) << p.transpose();
+          EXPECT_FALSE(inside.inside(p.cast<float>())) << p.transpose();
+          ++air;
+        }
+      }
+    }
+  }
+  EXPECT_GT(solid, 50);
+  EXPECT_GT(air, 200);
 }
 
 SdfGrid random_grid(int nx, int ny, int nz, unsigned seed) {

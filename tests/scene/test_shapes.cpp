@@ -13,6 +13,23 @@ TriangleMesh make_quad(float half, float height) {
   return mesh;
 }
 
+TriangleMesh make_open_stairs(int steps, float width, float depth, float rise) {
+  TriangleMesh mesh;
+  auto add_quad = [&](const Eigen::Vector3f& a, const Eigen::Vector3f& b, const Eigen::Vector3f& c,
+                      const Eigen::Vector3f& d) {
+    const auto base = static_cast<std::uint32_t>(mesh.positions.size());
+    mesh.positions.insert(mesh.positions.end(), {a, b, c, d});
+    mesh.faces.push_back({base, base + 1, base + 2});
+    mesh.faces.push_back({base, base + 2, base + 3});
+  };
+  for (int k = 0; k < steps; ++k) {
+    const float y0 = k * depth, y1 = (k + 1) * depth, z0 = k * rise, z1 = (k + 1) * rise;
+    add_quad({0.f, y0, z0}, {width, y0, z0}, {width, y0, z1}, {0.f, y0, z1});  // riser, counter-clockwise from -y
+    add_quad({0.f, y0, z1}, {width, y0, z1}, {width, y1, z1}, {0.f, y1, z1});  // tread, counter-clockwise from +z
+  }
+  return mesh;
+}
+
 TriangleMesh make_box(const Eigen::Vector3f& min, const Eigen::Vector3f& max, bool open_top) {
   TriangleMesh mesh;
   for (int i = 0; i < 8; ++i) {

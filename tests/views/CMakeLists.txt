@@ -1,7 +1,7 @@
 genzi_test(views
   SOURCES
     procedural_scene.cpp local_patch_test.cpp candidates_test.cpp select_test.cpp views_json_test.cpp
-    views_command_test.cpp ${PROJECT_SOURCE_DIR}/apps/genzi/cmd_views.cpp
+    views_command_test.cpp
   DEPS
-    genzi_render genzi_cli
+    genzi_render genzi_commands
 )

@@ -1,10 +1,13 @@
 #include "genzi/core/runtime.h"
 
 #include <ATen/Parallel.h>
+#include <tbb/global_control.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <memory>
 #include <string>
 #include <thread>
 
@@ -23,9 +26,31 @@ void ensure_hugetlb(int /*argc*/, char** argv) {
   // exec failed: carry on without huge pages.
 }
 
+namespace {
+
+// GENZI_THREADS as a positive count, or 0 when unset; a malformed value is reported and ignored.
+int threads_from_environment() {
+  const char* text = std::getenv("GENZI_THREADS");
+  if (text == nullptr || *text == '\0') return 0;
+  char* end = nullptr;
+  const long value = std::strtol(text, &end, 10);
+  if (*end != '\0' || value <= 0 || value > 4096) {
+    std::fprintf(stderr, "genzi: ignoring GENZI_THREADS=\"%s\" (expected a positive whole number)\n", text);
+    return 0;
+  }
+  return static_cast<int>(value);
+}
+
+}  // namespace
+
 void configure_threads(int threads) {
+  if (threads <= 0) threads = threads_from_environment();
   if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   at::set_num_threads(threads);
+  // TBB (SDF build, rendering, ray batches) follows the same count; the control holds for the process's life.
+  static std::unique_ptr<tbb::global_control> tbb_threads;
+  tbb_threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
+                                                      static_cast<std::size_t>(threads));
 }
 
 void init(int argc, char** argv) {

@@ -9,7 +9,9 @@ namespace genzi::runtime {
 // Returns normally when the tunable is already active or the re-exec is impossible.
 void ensure_hugetlb(int argc, char** argv);
 
-// libtorch defaults to one intra-op thread here; use every core (or `threads` when > 0).
+// libtorch defaults to one intra-op thread here; use every core, or `threads` when > 0, or else the
+// GENZI_THREADS environment variable when set (the test script sets 1: ctest runs two tests at once, and two
+// processes of two threads each on two cores made the longest tests 2-8x slower). TBB gets the same count.
 void configure_threads(int threads = 0);
 
 // Both of the above; every entry point (CLI, test main, benchmarks) calls this first.

@@ -2,11 +2,13 @@
 // Is a point inside solid geometry? The one sign decision of genzi: the SDF uses it for every voxel and the
 // views use it to reject an interaction point buried in a solid.
 //
-// Method: local ray-parity voting per surface piece, orientation-independent.
+// Method: local ray voting per surface piece.
 //   From the point, the six half-lines +-x, +-y, +-z of length `reach` are traced with Embree. For every
 //   connected surface piece (triangles sharing welded vertex positions), each half-line that crosses that
-//   piece an odd number of times is one vote. The point is inside when some piece collects at least 4 of 6.
-// Why this and not a generalised winding number (GWN):
+//   piece an odd number of times is one vote. The point is inside when some piece collects at least 4 of 6
+//   (parity, blind to the winding), or when at least 2 of a piece's votes leave it through the front face of
+//   the crossing nearest to the point and more votes leave than enter (winding).
+// Why parity first, and not a generalised winding number (GWN):
 //   * Scene meshes (Sketchfab) mix outward and inward windings, often within one model; the GWN follows the
 //     winding, so a flipped object reads as empty (|w| fixes whole-object flips, not mixed ones, and makes two
 //     overlapping objects with opposite windings cancel). Parity ignores the winding entirely.
@@ -16,11 +18,21 @@
 //   * The half-lines stop after `reach` (1 m by default). A room is a closed or nearly closed shell seen from
 //     inside; unbounded parity would call the whole room solid. With a bounded reach, room air gets at most 3
 //     votes (two walls and the floor or ceiling) as long as the room is wider and taller than 2 * reach, while
-//     furniture up to about 2 * reach across in two of its three axes stays solid. Solids larger than that
-//     (thick walls, slabs) read as outside, so their SDF is the unsigned distance: a stated limitation.
-//   * Whole grid lines are classified at once: one traced line serves every voxel on it, which makes the sign
-//     of a 6 M-voxel grid cost about one ray per voxel row (see sdf_build.cpp).
-// Crossings of one piece closer than 0.1 mm count once (shared edges, duplicated double-sided faces).
+//     furniture up to about 2 * reach across in two of its three axes stays solid.
+// Why the winding rule as well: solids built as open surfaces get too few parity votes. Stairs modelled as
+//   treads and risers only (no sides, no underside; the shared temple's), a platform or a slab larger than
+//   2 * reach: below a tread only the tread above and the riser ahead are crossed, 2 votes. Both are left
+//   through their front faces, which face away from the solid in any export that renders with back-face
+//   culling, while room walls face into the room, so room air is entered, never left. The rule only counts
+//   half-lines that cross the piece an odd number of times, so a flipped small object (crossed twice) adds
+//   nothing outside it, and double-sided faces (both windings at one place) give no winding at all.
+//   Its stated failure: a room exported with its walls facing outward reads as solid within `reach` of two of
+//   its surfaces; `sdf.sign: parity` builds the SDF without the winding rule for such files.
+// Cost: whole grid lines are classified at once; one traced line serves every voxel on it, which makes the sign
+//   of a 6 M-voxel grid cost about one ray per voxel row (see sdf_build.cpp).
+// Every crossing counts, coincident faces of different pieces included (a bed's underside on the floor: both
+// pieces are crossed there; RayIndex::all_hits). Crossings of one piece closer than 0.1 mm count once (shared
+// edges, duplicated double-sided faces).
 #include <Eigen/Core>
 #include <cstdint>
 #include <memory>

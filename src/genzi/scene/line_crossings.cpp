@@ -77,105 +77,93 @@ std::uint32_t ComponentMap::component(std::uint32_t geometry, std::uint32_t face
 LineCrossings trace_lines(const RayIndex& index, ComponentMap& components, std::span<const Ray> lines,
                           void (*on_wave)(void* user, std::size_t running), void* user) {
   const std::size_t n = lines.size();
-  std::vector<std::vector<Crossing>> per_line(n);
-  struct LastHit {
-    std::uint32_t geometry = Hit::none, face = Hit::none;
-  };
-  std::vector<LastHit> last(n);
-  std::vector<float> tnear(n);
-  std::vector<std::uint32_t> running(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    tnear[i] = lines[i].tnear;
-    running[i] = static_cast<std::uint32_t>(i);
-  }
-  std::vector<std::uint32_t> still_running;
-  std::vector<Ray> batch;
-  std::vector<Hit> hits;
-  while (!running.empty()) {
-    batch.resize(running.size());
-    hits.resize(running.size());
-    for (std::size_t k = 0; k < running.size(); ++k) {
-      batch[k] = lines[running[k]];
-      batch[k].tnear = tnear[running[k]];
-    }
-    index.intersect(batch, hits);
-    still_running.clear();
-    for (std::size_t k = 0; k < running.size(); ++k) {
-      const Hit& hit = hits[k];
-      if (!hit.hit()) continue;
-      const std::uint32_t line = running[k];
-      LastHit& previous = last[line];
-      // Restarting just past t skips the triangle that was hit (the same ray gives it the same t); should
-      // rounding ever return it again, step past it by the merge distance instead.
-      const bool repeat = previous.geometry == hit.geometry && previous.face == hit.face;
-      tnear[line] = repeat ? hit.t + crossing_merge_distance : std::nextafter(hit.t, INFINITY);
-      previous = {hit.geometry, hit.face};
-      still_running.push_back(line);
-      if (repeat) continue;
-      const std::uint32_t component = components.component(hit.geometry, hit.face);
-      auto& crossings = per_line[line];
-      bool duplicate = false;
-      for (auto it = crossings.rbegin(); it != crossings.rend() && it->t >= hit.t - crossing_merge_distance; ++it) {
-        if (it->component == component) {
-          duplicate = true;
-          break;
-        }
-      }
-      if (!duplicate) crossings.push_back({hit.t, component});
-    }
-    running.swap(still_running);
-    if (on_wave) on_wave(user, running.size());
-  }
-
   LineCrossings out;
-  out.offsets.resize(n + 1);
-  out.offsets[0] = 0;
-  for (std::size_t i = 0; i < n; ++i) out.offsets[i + 1] = out.offsets[i] + per_line[i].size();
-  out.crossings.reserve(out.offsets[n]);
-  for (auto& crossings : per_line) {
-    out.crossings.insert(out.crossings.end(), crossings.begin(), crossings.end());
-    std::vector<Crossing>().swap(crossings);
+  out.offsets.assign(n + 1, 0);
+  // Chunks bound the memory of the raw hits and give the progress callback something to report.
+  constexpr std::size_t chunk = 1u << 14;
+  for (std::size_t begin = 0; begin < n; begin += chunk) {
+    const std::size_t end = std::min(n, begin + chunk);
+    const std::vector<std::vector<Hit>> hits = index.all_hits(lines.subspan(begin, end - begin));
+    for (std::size_t i = begin; i < end; ++i) {
+      const std::size_t first = out.crossings.size();
+      for (const Hit& hit : hits[i - begin]) {
+        const std::uint32_t component = components.component(hit.geometry, hit.face);
+        const float along = hit.normal.dot(lines[i].direction);
+        const std::int8_t facing = along > 0.f ? 1 : (along < 0.f ? -1 : 0);
+        bool duplicate = false;
+        for (std::size_t k = out.crossings.size(); k > first && out.crossings[k - 1].t >= hit.t - crossing_merge_distance; --k) {
+          Crossing& earlier = out.crossings[k - 1];
+          if (earlier.component == component) {
+            if (earlier.facing != facing) earlier.facing = 0;
+            duplicate = true;
+            break;
+          }
+        }
+        if (!duplicate) out.crossings.push_back({hit.t, component, facing});
+      }
+      out.offsets[i + 1] = out.crossings.size();
+    }
+    if (on_wave) on_wave(user, n - end);
   }
   return out;
 }
 
-bool inside_vote(const std::array<std::span<const Crossing>, 3>& lines, const std::array<float, 3>& s, float reach) {
-  // Per surface piece, six parity bits: bit 2a is the half-line below s on axis a, bit 2a+1 the one above.
+bool inside_vote(const std::array<std::span<const Crossing>, 3>& lines, const std::array<float, 3>& s, float reach,
+                 bool winding) {
+  // Per surface piece, six parity bits (bit 2a: the half-line below s on axis a, bit 2a+1: the one above) and
+  // the facing of the piece's crossing nearest to s on each half-line, seen walking away from s.
   struct Votes {
     std::uint32_t component;
     std::uint32_t bits;
+    std::array<std::int8_t, 6> nearest_facing;
   };
   constexpr std::size_t inline_capacity = 32;
   Votes inline_votes[inline_capacity];
   std::vector<Votes> overflow;
   std::size_t count = 0;
-  auto toggle = [&](std::uint32_t component, std::uint32_t bit) {
+  auto votes_of = [&](std::uint32_t component) -> Votes& {
     Votes* begin = overflow.empty() ? inline_votes : overflow.data();
     for (std::size_t i = 0; i < count; ++i) {
-      if (begin[i].component == component) {
-        begin[i].bits ^= bit;
-        return;
-      }
+      if (begin[i].component == component) return begin[i];
     }
+    const Votes fresh{component, 0u, {2, 2, 2, 2, 2, 2}};  // 2: no crossing seen yet
     if (count == inline_capacity && overflow.empty()) overflow.assign(inline_votes, inline_votes + count);
-    if (!overflow.empty()) {
-      overflow.push_back({component, bit});
-    } else {
-      inline_votes[count] = {component, bit};
-    }
     ++count;
+    if (!overflow.empty()) {
+      overflow.push_back(fresh);
+      return overflow.back();
+    }
+    inline_votes[count - 1] = fresh;
+    return inline_votes[count - 1];
   };
   for (int a = 0; a < 3; ++a) {
     const auto& line = lines[a];
     auto it = std::lower_bound(line.begin(), line.end(), s[a] - reach,
                                [](const Crossing& c, float t) { return c.t <= t; });
     for (; it != line.end() && it->t < s[a] + reach; ++it) {
-      toggle(it->component, 1u << (2 * a + (it->t < s[a] ? 0 : 1)));
+      const bool above = it->t >= s[a];
+      const int half = 2 * a + (above ? 1 : 0);
+      Votes& votes = votes_of(it->component);
+      votes.bits ^= 1u << half;
+      // Crossings come in increasing t: below s the last one is the nearest, above s the first one.
+      if (!above) {
+        votes.nearest_facing[half] = static_cast<std::int8_t>(-it->facing);
+      } else if (votes.nearest_facing[half] == 2) {
+        votes.nearest_facing[half] = it->facing;
+      }
     }
   }
   const Votes* begin = overflow.empty() ? inline_votes : overflow.data();
   for (std::size_t i = 0; i < count; ++i) {
     if (std::popcount(begin[i].bits) >= 4) return true;
+    if (!winding) continue;
+    int leaving = 0, entering = 0;
+    for (int half = 0; half < 6; ++half) {
+      if (!(begin[i].bits & (1u << half))) continue;
+      if (begin[i].nearest_facing[half] == 1) ++leaving;
+      if (begin[i].nearest_facing[half] == -1) ++entering;
+    }
+    if (leaving >= 2 && leaving > entering) return true;
   }
   return false;
 }

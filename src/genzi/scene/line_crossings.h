@@ -20,6 +20,9 @@ inline constexpr float crossing_merge_distance = 1e-4f;  // metres
 struct Crossing {
   float t;                  // distance along the line from its origin (metres)
   std::uint32_t component;  // global surface-piece id
+  // The crossed face's winding seen along the line: +1 its front faces the way the line runs (the line leaves
+  // through it), -1 against it (enters), 0 edge-on or coincident faces of both windings (double-sided exports).
+  std::int8_t facing;
 };
 
 // Labels every triangle with its connected surface piece: triangles sharing a vertex position (welded at
@@ -46,15 +49,18 @@ struct LineCrossings {
   std::size_t num_lines() const { return offsets.size() - 1; }
 };
 
-// Every surface crossing along each segment origin + t * direction, t in [0, tfar] (direction of unit length).
-// Runs as waves of batched Embree queries, each wave restarting every unfinished line just past its last hit.
-// `on_wave` (optional) is told the number of lines still running after each wave.
+// Every surface crossing along each segment origin + t * direction, t in [0, tfar] (direction of unit length),
+// coincident triangles included (RayIndex::all_hits). `on_wave` (optional) is told the number of lines not yet
+// traced after each chunk of lines.
 LineCrossings trace_lines(const RayIndex& index, ComponentMap& components, std::span<const Ray> lines,
                           void (*on_wave)(void* user, std::size_t running) = nullptr, void* user = nullptr);
 
 // The inside vote for a point at position s[a] along line a (a = x, y, z; each line parallel to that axis):
 // per surface piece, each half-line (s - reach, s) and (s, s + reach) that it crosses an odd number of times
-// is a vote; the point is inside when some piece gets at least 4 of the 6 votes.
-bool inside_vote(const std::array<std::span<const Crossing>, 3>& lines, const std::array<float, 3>& s, float reach);
+// is a vote. The point is inside when some piece gets at least 4 of the 6 votes, or (with `winding`) when at
+// least 2 of a piece's votes leave through the front of its nearest crossing and more of them do so than enter
+// through one (see inside_test.h for why).
+bool inside_vote(const std::array<std::span<const Crossing>, 3>& lines, const std::array<float, 3>& s, float reach,
+                 bool winding = true);
 
 }  // namespace genzi::scene::detail

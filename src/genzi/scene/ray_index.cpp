@@ -11,6 +11,7 @@
 #include <atomic>
 #include <cmath>
 #include <mutex>
+#include <tuple>
 #include <string>
 #include <vector>
 
@@ -171,7 +172,8 @@ RayIndex::RayIndex(std::span<const TriangleMesh* const> meshes) : impl_(std::mak
   // ROBUST: no precision-reducing shortcuts, so rays through shared edges and vertices do not slip through
   // (the sign of the SDF counts crossings). MEDIUM builds 4x faster than HIGH at 1 M triangles and
   // traverses almost as fast for our query counts.
-  rtcSetSceneFlags(impl.scene.get(), RTC_SCENE_FLAG_ROBUST);
+  // CONTEXT_FILTER_FUNCTION: all_hits() collects every crossing through a filter on its intersect context.
+  rtcSetSceneFlags(impl.scene.get(), RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION);
   rtcSetSceneBuildQuality(impl.scene.get(), RTC_BUILD_QUALITY_MEDIUM);
   impl.meshes.reserve(meshes.size());
   for (std::size_t g = 0; g < meshes.size(); ++g) {
@@ -253,6 +255,71 @@ void RayIndex::intersect(std::span<const Ray> rays, std::span<Hit> hits) const {
     }
   });
   impl_->check("intersect");
+}
+
+namespace {
+
+// The intersect context of one all_hits ray: Embree hands the context back to the filter, which records the
+// candidate hit and rejects it, so traversal goes on to every other triangle the ray crosses.
+struct AllHitsContext {
+  RTCIntersectContext base;  // first member: Embree's pointer to it is a pointer to this
+  std::vector<Hit>* hits;
+};
+
+void record_and_reject(const RTCFilterFunctionNArguments* args) {
+  auto* context = reinterpret_cast<AllHitsContext*>(args->context);
+  for (unsigned i = 0; i < args->N; ++i) {
+    if (args->valid[i] != -1) continue;
+    Hit hit;
+    hit.geometry = RTCHitN_geomID(args->hit, args->N, i);
+    hit.face = RTCHitN_primID(args->hit, args->N, i);
+    hit.t = RTCRayN_tfar(args->ray, args->N, i);
+    hit.u = RTCHitN_u(args->hit, args->N, i);
+    hit.v = RTCHitN_v(args->hit, args->N, i);
+    context->hits->push_back(hit);
+    args->valid[i] = 0;
+  }
+}
+
+}  // namespace
+
+std::vector<std::vector<Hit>> RayIndex::all_hits(std::span<const Ray> rays) const {
+  std::vector<std::vector<Hit>> out(rays.size());
+  RTCScene scene = impl_->scene.get();
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, rays.size(), 64), [&](const tbb::blocked_range<std::size_t>& r) {
+    AllHitsContext context{};
+    rtcInitIntersectContext(&context.base);
+    context.base.filter = &record_and_reject;
+    for (std::size_t i = r.begin(); i != r.end(); ++i) {
+      std::vector<Hit>& hits = out[i];
+      context.hits = &hits;
+      RTCRayHit query{};
+      const Ray& ray = rays[i];
+      query.ray.org_x = ray.origin.x();
+      query.ray.org_y = ray.origin.y();
+      query.ray.org_z = ray.origin.z();
+      query.ray.dir_x = ray.direction.x();
+      query.ray.dir_y = ray.direction.y();
+      query.ray.dir_z = ray.direction.z();
+      query.ray.tnear = ray.tnear;
+      query.ray.tfar = ray.tfar;
+      query.ray.mask = 0xFFFFFFFFu;
+      query.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+      query.hit.primID = RTC_INVALID_GEOMETRY_ID;
+      query.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+      rtcIntersect1(scene, &context.base, &query);
+      // By t, then by triangle, so that a triangle Embree reported twice (it may sit in two leaves) is dropped.
+      std::sort(hits.begin(), hits.end(), [](const Hit& a, const Hit& b) {
+        return std::tie(a.t, a.geometry, a.face) < std::tie(b.t, b.geometry, b.face);
+      });
+      hits.erase(std::unique(hits.begin(), hits.end(),
+                             [](const Hit& a, const Hit& b) { return a.geometry == b.geometry && a.face == b.face && a.t == b.t; }),
+                 hits.end());
+      for (Hit& hit : hits) hit.normal = impl_->face_normal(hit.geometry, hit.face);
+    }
+  });
+  impl_->check("all_hits");
+  return out;
 }
 
 void RayIndex::occluded(std::span<const Ray> rays, std::span<std::uint8_t> occluded) const {

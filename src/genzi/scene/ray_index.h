@@ -50,6 +50,11 @@ class RayIndex {
   void intersect(std::span<const Ray> rays, std::span<Hit> hits) const;
   void occluded(std::span<const Ray> rays, std::span<std::uint8_t> occluded) const;
 
+  // Every surface crossing of each ray in [tnear, tfar], sorted by t, a triangle reported once per ray. Coincident
+  // triangles (a bed's underside on the floor, a double-sided face) are all reported, which restarting
+  // intersect() past each hit cannot do: it skips the second of two triangles at the same t. Parallel with TBB.
+  std::vector<std::vector<Hit>> all_hits(std::span<const Ray> rays) const;
+
   // Closest point on the surface within `radius` (a truncation radius keeps it fast); not found beyond it.
   ClosestPoint closest_point(const Eigen::Vector3f& point, float radius) const;
 

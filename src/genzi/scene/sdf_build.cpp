@@ -285,7 +285,7 @@ SignLines make_sign_lines(const Grid& grid, const Vector3f& jitter, float reach)
 }
 
 // Per node, two bits per axis: bit 2a "crossings within reach on both sides along a", bit 2a+1 "on at least
-// one side". The vote needs 4 of 6 from one piece, so at least one axis with both and another with one.
+// one side"; nodes whose flags rule out any vote skip it.
 std::vector<std::uint8_t> window_flags(const Grid& grid, const SignLines& lines, const detail::LineCrossings& crossings,
                                        const Vector3f& jitter, float reach) {
   std::vector<std::uint8_t> flags(grid.size(), 0);
@@ -320,17 +320,18 @@ std::vector<std::uint8_t> window_flags(const Grid& grid, const SignLines& lines,
   return flags;
 }
 
+// The vote needs crossings on at least two of the six half-lines (an axis with both, or two axes with one).
 bool vote_possible(std::uint8_t flags) {
+  int half_lines = 0;
   for (int a = 0; a < 3; ++a) {
-    if (!(flags & (1u << (2 * a)))) continue;
-    for (int b = 0; b < 3; ++b) {
-      if (b != a && (flags & (1u << (2 * b + 1)))) return true;
-    }
+    if (flags & (1u << (2 * a))) half_lines += 2;
+    else if (flags & (1u << (2 * a + 1))) half_lines += 1;
   }
-  return false;
+  return half_lines >= 2;
 }
 
-void apply_sign(const RayIndex& index, const Grid& grid, float voxel, float reach, std::vector<float>& values) {
+void apply_sign(const RayIndex& index, const Grid& grid, float voxel, float reach, bool winding,
+                std::vector<float>& values) {
   const Vector3f jitter = (sign_jitter_fraction * voxel).cast<float>();
   const SignLines lines = make_sign_lines(grid, jitter, reach);
   detail::ComponentMap components(index);
@@ -365,7 +366,7 @@ void apply_sign(const RayIndex& index, const Grid& grid, float voxel, float reac
           const std::array<float, 3> s = {grid.coordinate[0][i] + jitter[0] - origin[0],
                                           grid.coordinate[1][j] + jitter[1] - origin[1],
                                           grid.coordinate[2][k] + jitter[2] - origin[2]};
-          if (detail::inside_vote(through, s, reach)) values[v] = -values[v];
+          if (detail::inside_vote(through, s, reach, winding)) values[v] = -values[v];
         }
       }
     }
@@ -376,8 +377,9 @@ void apply_sign(const RayIndex& index, const Grid& grid, float voxel, float reac
 
 SignMethod parse_sign_method(std::string_view text) {
   if (text == "rays") return SignMethod::rays;
+  if (text == "parity") return SignMethod::parity;
   if (text == "none") return SignMethod::none;
-  throw Error("unknown SDF sign method", {.field = "sdf.sign", .value = std::string(text), .expected = "rays | none"});
+  throw Error("unknown SDF sign method", {.field = "sdf.sign", .value = std::string(text), .expected = "rays | parity | none"});
 }
 
 SdfGrid build_sdf(const RayIndex& index, const Eigen::Vector3d& center, const Eigen::Vector3d& box_size,
@@ -431,7 +433,7 @@ SdfGrid build_sdf(const RayIndex& index, const Eigen::Vector3d& center, const Ei
   std::vector<std::uint64_t>().swap(field.triangle);
   out.values = std::move(field.distance);
 
-  if (sign == SignMethod::rays) apply_sign(index, grid, voxel, sign_reach, out.values);
+  if (sign != SignMethod::none) apply_sign(index, grid, voxel, sign_reach, sign == SignMethod::rays, out.values);
   watch.lap("sign");
   return out;
 }

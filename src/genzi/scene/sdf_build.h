@@ -27,10 +27,11 @@
 namespace genzi::scene {
 
 enum class SignMethod {
-  rays,  // ray-parity voting per surface piece (inside_test.h): negative inside solids
-  none,  // unsigned distance everywhere (diagnostics, or scenes whose solids the vote cannot see)
+  rays,    // the per-piece ray vote of inside_test.h, parity and winding: negative inside solids
+  parity,  // the same vote on parity alone (for exports whose room walls face outward, see inside_test.h)
+  none,    // unsigned distance everywhere (diagnostics, or scenes whose solids the vote cannot see)
 };
-// "rays" | "none" (config key sdf.sign); throws genzi::Error naming the key otherwise.
+// "rays" | "parity" | "none" (config key sdf.sign); throws genzi::Error naming the key otherwise.
 SignMethod parse_sign_method(std::string_view text);
 
 // Node spacing is exactly voxel_size: dim = round(box_size / voxel_size) + 1 per axis, and the box is centred on
