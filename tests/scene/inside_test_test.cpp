@@ -86,10 +86,16 @@ TEST(InsideTest, OpenStairsAreSolidBelowTheirTreadsByTheirWinding) {
       EXPECT_FALSE(test.inside(air)) << air.transpose();
     }
   }
-  // Wound the other way, the same stairs are air below and solid nowhere: the winding decides, not the shape.
+  // Wound the other way, the winding decides, not the shape: the stairs are air below their treads, and the
+  // stated failure of the rule, solid on the side their front faces point to (above a tread and before the next
+  // riser). By parity alone neither side is solid.
   const TriangleMesh flipped = test::flip_winding(stairs);
   const RayIndex flipped_index(flipped);
   EXPECT_FALSE(InsideTest(flipped_index).inside({0.5f, 0.45f, 0.3f}));
+  EXPECT_TRUE(InsideTest(flipped_index).inside({0.5f, 0.45f, 0.5f}));
+  EXPECT_FALSE(InsideTest(flipped_index, default_sign_reach, /*winding=*/false).inside({0.5f, 0.45f, 0.5f}));
+  const RayIndex stairs_index(stairs);
+  EXPECT_FALSE(is_inside(stairs_index, {0.5f, 0.45f, 0.3f}, default_sign_reach, /*winding=*/false));
 }
 
 TEST(InsideTest, RoomAirIsFreeAndFurnitureInItIsSolid) {

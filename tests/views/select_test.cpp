@@ -117,6 +117,14 @@ TEST(SelectViews, BadPointsFailWithTheirReason) {
   const scene::Scene with_box = solid.build("box");
   const scene::RayIndex box_index(with_box.mesh);
   EXPECT_NE(error_of([&] { select_views(with_box, box_index, {0.0, 0.0, 0.3}, options); }).find("inside solid"), std::string::npos);
+  ViewOptions parity = options;
+  parity.sign = scene::SignMethod::parity;
+  EXPECT_NE(error_of([&] { select_views(with_box, box_index, {0.0, 0.0, 0.3}, parity); }).find("inside solid"), std::string::npos);
+  // With an unsigned SDF (sdf.sign: none) nothing is solid, so the check gives way to the next one (no patch).
+  ViewOptions unsigned_sdf = options;
+  unsigned_sdf.sign = scene::SignMethod::none;
+  EXPECT_NE(error_of([&] { select_views(with_box, box_index, {0.0, 0.0, 0.3}, unsigned_sdf); }).find("no surface patch"),
+            std::string::npos);
 
   // A point on the floor fenced in by four tall separate walls: no camera in the 0..30 degree band sees it.
   SceneBuilder fenced;
@@ -170,6 +178,14 @@ TEST(ViewOptions, RejectImpossibleConfigs) {
   Config bad_fov = Config::defaults();
   bad_fov.set("views.fov_deg", "180");
   EXPECT_NE(error_of([&] { ViewOptions::from_config(bad_fov); }).find("views.fov_deg"), std::string::npos);
+  Config sign = Config::defaults();
+  sign.set("sdf.sign", "parity");
+  sign.set("sdf.sign_reach", "0.5");
+  const ViewOptions read = ViewOptions::from_config(sign);
+  EXPECT_EQ(read.sign, scene::SignMethod::parity);
+  EXPECT_DOUBLE_EQ(read.sign_reach, 0.5);
+  sign.set("sdf.sign_reach", "0");
+  EXPECT_NE(error_of([&] { ViewOptions::from_config(sign); }).find("sdf.sign_reach"), std::string::npos);
 }
 
 }  // namespace

@@ -13,16 +13,18 @@ namespace genzi::scene {
 struct InsideTest::Impl {
   const RayIndex* index;
   float reach;
+  bool winding;
   std::mutex mutex;  // guards the lazily filled component labels
   detail::ComponentMap components;
 
-  Impl(const RayIndex& index_, float reach_) : index(&index_), reach(reach_), components(index_) {}
+  Impl(const RayIndex& index_, float reach_, bool winding_)
+      : index(&index_), reach(reach_), winding(winding_), components(index_) {}
 };
 
-InsideTest::InsideTest(const RayIndex& index, float reach) {
+InsideTest::InsideTest(const RayIndex& index, float reach, bool winding) {
   require(reach > 0.f && std::isfinite(reach), "the inside-test reach must be a positive length",
           {.field = "reach", .value = std::to_string(reach), .expected = "> 0 (metres)"});
-  impl_ = std::make_unique<Impl>(index, reach);
+  impl_ = std::make_unique<Impl>(index, reach, winding);
 }
 InsideTest::~InsideTest() = default;
 InsideTest::InsideTest(InsideTest&&) noexcept = default;
@@ -55,14 +57,14 @@ void InsideTest::inside(std::span<const Eigen::Vector3f> points, std::span<std::
   }
   for (std::size_t i = 0; i < points.size(); ++i) {
     inside[i] = detail::inside_vote({crossings.line(3 * i), crossings.line(3 * i + 1), crossings.line(3 * i + 2)},
-                                    {reach, reach, reach}, reach)
+                                    {reach, reach, reach}, reach, impl_->winding)
                     ? 1
                     : 0;
   }
 }
 
-bool is_inside(const RayIndex& index, const Eigen::Vector3f& point, float reach) {
-  return InsideTest(index, reach).inside(point);
+bool is_inside(const RayIndex& index, const Eigen::Vector3f& point, float reach, bool winding) {
+  return InsideTest(index, reach, winding).inside(point);
 }
 
 }  // namespace genzi::scene

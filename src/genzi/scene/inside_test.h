@@ -26,8 +26,11 @@
 //   culling, while room walls face into the room, so room air is entered, never left. The rule only counts
 //   half-lines that cross the piece an odd number of times, so a flipped small object (crossed twice) adds
 //   nothing outside it, and double-sided faces (both windings at one place) give no winding at all.
-//   Its stated failure: a room exported with its walls facing outward reads as solid within `reach` of two of
-//   its surfaces; `sdf.sign: parity` builds the SDF without the winding rule for such files.
+//   Its stated failure: surfaces wound the wrong way read as solid on the side their front faces point to,
+//   wherever two half-lines from a point meet them within `reach`: a room exported with its walls facing
+//   outward near its corners and floor, flipped stairs above their treads, a flipped object larger than
+//   `reach` near its edges. `sdf.sign: parity` (the SDF, and the views' buried-point check) leaves the winding
+//   rule out for such files.
 // Cost: whole grid lines are classified at once; one traced line serves every voxel on it, which makes the sign
 //   of a 6 M-voxel grid cost about one ray per voxel row (see sdf_build.cpp).
 // Every crossing counts, coincident faces of different pieces included (a bed's underside on the floor: both
@@ -46,14 +49,15 @@ inline constexpr float default_sign_reach = 1.0f;  // metres
 
 class InsideTest {
  public:
-  // `index` must outlive the test. Surface pieces are labelled lazily, on first contact.
-  explicit InsideTest(const RayIndex& index, float reach = default_sign_reach);
+  // `index` must outlive the test. Surface pieces are labelled lazily, on first contact. `winding` false: the
+  // parity vote alone (sdf.sign: parity).
+  explicit InsideTest(const RayIndex& index, float reach = default_sign_reach, bool winding = true);
   ~InsideTest();
   InsideTest(InsideTest&&) noexcept;
   InsideTest& operator=(InsideTest&&) noexcept;
 
   bool inside(const Eigen::Vector3f& point) const;
-  // Batched: one wave of Embree packets for all points. Calls are serialised internally.
+  // Batched: the three lines through every point traced at once. Calls are serialised internally.
   void inside(std::span<const Eigen::Vector3f> points, std::span<std::uint8_t> inside) const;
   float reach() const;
 
@@ -64,6 +68,7 @@ class InsideTest {
 
 // One point. It labels the surface pieces of every geometry its lines meet (linear in their triangles) on each
 // call; for many points keep an InsideTest.
-bool is_inside(const RayIndex& index, const Eigen::Vector3f& point, float reach = default_sign_reach);
+bool is_inside(const RayIndex& index, const Eigen::Vector3f& point, float reach = default_sign_reach,
+               bool winding = true);
 
 }  // namespace genzi::scene

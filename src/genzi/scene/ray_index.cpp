@@ -11,8 +11,9 @@
 #include <atomic>
 #include <cmath>
 #include <mutex>
-#include <tuple>
+#include <new>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "genzi/core/error.h"
@@ -264,6 +265,7 @@ namespace {
 struct AllHitsContext {
   RTCIntersectContext base;  // first member: Embree's pointer to it is a pointer to this
   std::vector<Hit>* hits;
+  bool out_of_memory = false;  // nothing may throw through Embree's traversal; reported after it
 };
 
 void record_and_reject(const RTCFilterFunctionNArguments* args) {
@@ -276,7 +278,11 @@ void record_and_reject(const RTCFilterFunctionNArguments* args) {
     hit.t = RTCRayN_tfar(args->ray, args->N, i);
     hit.u = RTCHitN_u(args->hit, args->N, i);
     hit.v = RTCHitN_v(args->hit, args->N, i);
-    context->hits->push_back(hit);
+    try {
+      context->hits->push_back(hit);
+    } catch (const std::bad_alloc&) {
+      context->out_of_memory = true;
+    }
     args->valid[i] = 0;
   }
 }
@@ -286,6 +292,7 @@ void record_and_reject(const RTCFilterFunctionNArguments* args) {
 std::vector<std::vector<Hit>> RayIndex::all_hits(std::span<const Ray> rays) const {
   std::vector<std::vector<Hit>> out(rays.size());
   RTCScene scene = impl_->scene.get();
+  std::atomic<bool> out_of_memory{false};
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, rays.size(), 64), [&](const tbb::blocked_range<std::size_t>& r) {
     AllHitsContext context{};
     rtcInitIntersectContext(&context.base);
@@ -308,6 +315,7 @@ std::vector<std::vector<Hit>> RayIndex::all_hits(std::span<const Ray> rays) cons
       query.hit.primID = RTC_INVALID_GEOMETRY_ID;
       query.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
       rtcIntersect1(scene, &context.base, &query);
+      if (context.out_of_memory) out_of_memory = true;
       // By t, then by triangle, so that a triangle Embree reported twice (it may sit in two leaves) is dropped.
       std::sort(hits.begin(), hits.end(), [](const Hit& a, const Hit& b) {
         return std::tie(a.t, a.geometry, a.face) < std::tie(b.t, b.geometry, b.face);
@@ -319,6 +327,8 @@ std::vector<std::vector<Hit>> RayIndex::all_hits(std::span<const Ray> rays) cons
     }
   });
   impl_->check("all_hits");
+  require(!out_of_memory, "out of memory while collecting ray hits",
+          {.field = "all_hits", .value = std::to_string(rays.size()) + " rays"});
   return out;
 }
 

@@ -14,7 +14,8 @@
 //     nearly closest; sdf_test.cpp checks it). Surfaces outside the box count: the queries search the whole scene.
 // Sign: InsideTest's vote (inside_test.h) evaluated on whole grid lines at once, at node + a fixed jitter of
 //   0.01-0.03% of a voxel (so lines never run exactly along axis-aligned faces or edges through nodes). A node is
-//   negative exactly when InsideTest says the jittered point is inside.
+//   negative exactly when InsideTest (with the same reach, and winding for SignMethod::rays only) says the
+//   jittered point is inside.
 // Cost (bench/scene, 1 M triangles, 201 x 201 x 151 nodes): about 6 s of CPU in all, spread over the cores by
 //   TBB; memory 12 bytes per node while building (distance + triangle id) plus a copy of the triangles' corners.
 #include <Eigen/Core>

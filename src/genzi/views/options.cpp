@@ -30,6 +30,8 @@ ViewOptions ViewOptions::from_config(const Config& config) {
   o.znear = config.number("views.znear");
   o.zfar = config.number("views.zfar");
   o.image_size = config.integer("render.image_size");
+  o.sign = scene::parse_sign_method(config.text("sdf.sign"));
+  o.sign_reach = config.number("sdf.sign_reach");
 
   check(o.num_candidates >= 2, "views.num_candidates", o.num_candidates, ">= 2");
   check(o.max_views >= 1, "views.max_views", o.max_views, ">= 1");
@@ -43,6 +45,7 @@ ViewOptions ViewOptions::from_config(const Config& config) {
   check(o.min_ratio >= 0 && o.min_ratio < 1, "views.min_ratio", o.min_ratio, "in [0, 1)");
   check(o.min_views >= 1 && o.min_views <= o.max_views, "views.min_views", o.min_views, "in [1, views.max_views]");
   check(o.znear > 0, "views.znear", o.znear, "> 0");
+  check(o.sign_reach > 0, "sdf.sign_reach", o.sign_reach, "> 0");
   check(o.zfar > o.znear, "views.zfar", o.zfar, "> views.znear");
   check(o.distance > o.znear && o.distance < o.zfar, "views.distance", o.distance, "between views.znear and views.zfar");
   check(o.image_size >= 8 && o.image_size <= 8192, "render.image_size", o.image_size, "in [8, 8192]");

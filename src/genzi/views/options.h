@@ -4,6 +4,7 @@
 
 #include "genzi/core/config.h"
 #include "genzi/geometry/camera.h"
+#include "genzi/scene/sdf_build.h"
 
 namespace genzi::views {
 
@@ -28,8 +29,12 @@ struct ViewOptions {
   double zfar = 20.0;
   int image_size = 512;  // square views, as in the reference
   Eigen::Vector3d up{0, 0, 1};  // the world's up axis: the elevation band and every camera's up vector
+  // The buried-point check decides inside/outside as the SDF's sign does (sdf.sign, sdf.sign_reach); with
+  // SignMethod::none it is skipped.
+  scene::SignMethod sign = scene::SignMethod::rays;
+  double sign_reach = scene::default_sign_reach;
 
-  // Reads views.* and render.image_size; throws genzi::Error naming the key for values out of range.
+  // Reads views.*, render.image_size, sdf.sign and sdf.sign_reach; throws genzi::Error naming the key for values out of range.
   static ViewOptions from_config(const Config& config);
 
   // The camera at `eye` looking at `target` with these options.

@@ -58,7 +58,9 @@ ViewSet start_view_set(const scene::Scene& scene, const scene::RayIndex& index, 
   // Hand-picked points lie on surfaces (or a little inside soft ones, like a cushion), where a ray starting on a
   // face makes the inside test ambiguous: only a point farther than on_surface_tolerance from every surface can be
   // buried in a solid.
-  if (!index.closest_point(p.cast<float>(), float(on_surface_tolerance)).found() && scene::is_inside(index, p.cast<float>())) {
+  const bool check_buried = options.sign != scene::SignMethod::none;
+  if (check_buried && !index.closest_point(p.cast<float>(), float(on_surface_tolerance)).found() &&
+      scene::is_inside(index, p.cast<float>(), float(options.sign_reach), options.sign == scene::SignMethod::rays)) {
     throw Error("the interaction point is inside solid geometry",
                 {.file = scene.source_path,
                  .field = "point",

@@ -17,7 +17,8 @@ namespace genzi::views {
 // as numpy's reversed argsort), keeps those above min_ratio that see the point itself (unless
 // options.require_point_visible is off) and at most max_views. `index` must be built over
 // scene.mesh (geometry 0). Throws genzi::Error when the point is outside the scene's bounds, inside solid
-// geometry (farther than 2 cm from any surface and inside by scene::is_inside), has no surface patch, or fewer
+// geometry (farther than 2 cm from any surface and inside by scene::is_inside with the SDF's sign rule; not
+// checked with sdf.sign: none), has no surface patch, or fewer
 // than min_views views see it.
 ViewSet select_views(const scene::Scene& scene, const scene::RayIndex& index, const Eigen::Vector3d& point_file,
                      const ViewOptions& options);
