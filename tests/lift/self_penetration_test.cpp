@@ -355,7 +355,7 @@ namespace {
 // The reusing detector must find exactly what a fresh search finds, along a path of small steps that also
 // moves the body rigidly (which must not force new searches), and search afresh after a jump.
 TEST_F(StandinSelfPenetration, DetectorMatchesFreshSearchAndReusesCandidates) {
-  SelfCollisionDetector detector(model_->faces());
+  SelfCollisionDetector detector(model_->faces(), {}, nullptr, /*margin=*/0.005);
   const at::Tensor target = arm_through_torso_pose();
   const int steps = 12;
   for (int i = 0; i <= steps; ++i) {

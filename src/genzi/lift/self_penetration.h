@@ -54,10 +54,13 @@ class IntersectingTriangleTracker;
 // candidate pairs found with boxes inflated by `margin` (metres) are reused while the body, rigidly aligned onto
 // the pose they were found in, has moved less than that (self_collision_detect.h). Same pairs as
 // find_self_collisions; `candidates` counts the reused candidates whose boxes overlap now.
+// The default margin is what a fit runs fastest with: on the full-size body's 1600-step stage-1 fit the detector
+// took 29.6 s at 5 mm, 18.9 s at 2 mm and 16.9 s at 1 mm (a wider margin is reused longer but makes every
+// reusing call test many more candidates).
 class SelfCollisionDetector {
  public:
   SelfCollisionDetector(const at::Tensor& faces, const SelfPenetrationOptions& options = {},
-                        const BodyPartAdjacency* parts = nullptr, double margin = 0.005);
+                        const BodyPartAdjacency* parts = nullptr, double margin = 0.001);
   ~SelfCollisionDetector();
   SelfCollisionDetector(const SelfCollisionDetector&) = delete;
   SelfCollisionDetector& operator=(const SelfCollisionDetector&) = delete;
