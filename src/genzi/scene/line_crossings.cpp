@@ -75,7 +75,7 @@ std::uint32_t ComponentMap::component(std::uint32_t geometry, std::uint32_t face
 }
 
 LineCrossings trace_lines(const RayIndex& index, ComponentMap& components, std::span<const Ray> lines,
-                          void (*on_wave)(void* user, std::size_t running), void* user) {
+                          void (*on_progress)(void* user, std::size_t traced), void* user) {
   const std::size_t n = lines.size();
   LineCrossings out;
   out.offsets.assign(n + 1, 0);
@@ -103,7 +103,7 @@ LineCrossings trace_lines(const RayIndex& index, ComponentMap& components, std::
       }
       out.offsets[i + 1] = out.crossings.size();
     }
-    if (on_wave) on_wave(user, n - end);
+    if (on_progress) on_progress(user, end);
   }
   return out;
 }

@@ -50,10 +50,10 @@ struct LineCrossings {
 };
 
 // Every surface crossing along each segment origin + t * direction, t in [0, tfar] (direction of unit length),
-// coincident triangles included (RayIndex::all_hits). `on_wave` (optional) is told the number of lines not yet
-// traced after each chunk of lines.
+// coincident triangles included (RayIndex::all_hits). `on_progress` (optional) is told how many lines are traced
+// after each chunk of lines.
 LineCrossings trace_lines(const RayIndex& index, ComponentMap& components, std::span<const Ray> lines,
-                          void (*on_wave)(void* user, std::size_t running) = nullptr, void* user = nullptr);
+                          void (*on_progress)(void* user, std::size_t traced) = nullptr, void* user = nullptr);
 
 // The inside vote for a point at position s[a] along line a (a = x, y, z; each line parallel to that axis):
 // per surface piece, each half-line (s - reach, s) and (s, s + reach) that it crosses an odd number of times

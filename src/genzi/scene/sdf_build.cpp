@@ -336,17 +336,10 @@ void apply_sign(const RayIndex& index, const Grid& grid, float voxel, float reac
   const SignLines lines = make_sign_lines(grid, jitter, reach);
   detail::ComponentMap components(index);
   Progress progress("sdf: sign rays", static_cast<std::int64_t>(lines.rays.size()));
-  struct WaveState {
-    Progress* progress;
-    std::size_t total;
-  } wave_state{&progress, lines.rays.size()};
   const detail::LineCrossings crossings = detail::trace_lines(
       index, components, lines.rays,
-      [](void* user, std::size_t running) {
-        auto* state = static_cast<WaveState*>(user);
-        state->progress->set(static_cast<std::int64_t>(state->total - running));
-      },
-      &wave_state);
+      [](void* user, std::size_t traced) { static_cast<Progress*>(user)->set(static_cast<std::int64_t>(traced)); },
+      &progress);
   progress.finish();
 
   const std::vector<std::uint8_t> flags = window_flags(grid, lines, crossings, jitter, reach);
