@@ -1,5 +1,5 @@
 // genzi bench lift --json out.json [--body standin|fullsize|PATH] [--cases NAME,NAME] [--scenes DIR] [--no-ablation]
-// [--config F] [--set k=v]...: the lifting ground-truth benchmark (lift/synthetic_benchmark.h). Prints one line per
+// [--draws N] [--config F] [--set k=v]...: the lifting ground-truth benchmark (lift/synthetic_benchmark.h). Prints one line per
 // case and the summary, and writes the whole report as JSON.
 #include <CLI/CLI.hpp>
 #include <cstdint>
@@ -21,6 +21,7 @@ struct BenchLiftArgs {
   std::string body = "standin";
   std::vector<std::string> cases;
   std::string scenes_dir;
+  int draws = 1;
   bool no_ablation = false;
   cli::ConfigFlags config;
 };
@@ -32,6 +33,7 @@ void run_bench_lift(const BenchLiftArgs& args) {
   options.case_filters = args.cases;
   options.scenes_dir = args.scenes_dir.empty() ? lift::default_scenes_dir() : std::filesystem::path(args.scenes_dir);
   options.corruption.seed = std::uint64_t(config.integer("seed"));
+  options.draws = args.draws;
   options.fixed_weight_ablation = !args.no_ablation;
   const lift::BenchmarkReport report = lift::run_lift_benchmark(config, options);
   lift::write_benchmark_json(args.json_file, report);
@@ -50,6 +52,8 @@ void add_bench_command(CLI::App& app) {
   lift->add_option("--body", args->body, "standin | fullsize (SMPL-X-sized synthetic) | an SMPL-X npz path");
   lift->add_option("--cases", args->cases, "case name filters (substrings), comma separated")->delimiter(',');
   lift->add_option("--scenes", args->scenes_dir, "folder of the third-party scenes (default: $GENZI_SCENES_DIR or ../shared/scenes)");
+  lift->add_option("--draws", args->draws, "independent corruption draws per case (seeds), each fitted")
+      ->check(CLI::PositiveNumber);
   lift->add_flag("--no-ablation", args->no_ablation, "skip the fixed-view-weight fits");
   cli::add_config_flags(*lift, args->config);
   lift->callback([args] { run_bench_lift(*args); });

@@ -138,6 +138,20 @@ FitJoints standing_joints(double shift) {
   return body.fit_joints;
 }
 
+// A case's draw must not depend on which other cases were selected: `--cases fzk_armchair` reproduces the
+// armchair row of a full run.
+TEST(SyntheticBenchmark, CorruptionSeedFollowsTheCaseTableAndTheDraw) {
+  const std::vector<SyntheticCaseSpec>& table = synthetic_case_specs();
+  ASSERT_GE(table.size(), 5u);
+  EXPECT_EQ(case_corruption_seed(1, 0, 0), 1u);
+  EXPECT_EQ(case_corruption_seed(1, 4, 0), 4001u);
+  std::vector<std::uint64_t> seeds;
+  for (std::size_t k = 0; k < table.size(); ++k)
+    for (int draw = 0; draw < 3; ++draw) seeds.push_back(case_corruption_seed(1, k, draw));
+  std::sort(seeds.begin(), seeds.end());
+  EXPECT_EQ(std::adjacent_find(seeds.begin(), seeds.end()), seeds.end()) << "two runs would share a draw";
+}
+
 TEST(SyntheticObservations, CorruptsTheStatedProportionsReproducibly) {
   const auto cameras = ring_of_cameras(16);
   const FitJoints truth = standing_joints(0), decoy = standing_joints(0.3);

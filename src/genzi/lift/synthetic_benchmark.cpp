@@ -55,8 +55,9 @@ json optional_json(const std::optional<double>& value) { return value ? json(*va
 
 BenchmarkSummary summarise(const std::vector<CaseResult>& cases) {
   BenchmarkSummary s;
-  std::vector<double> learned, pa, fixed, auc;
+  std::vector<double> learned, pa, fixed, auc, non_collision;
   for (const CaseResult& c : cases) {
+    non_collision.push_back(c.learned.non_collision);
     learned.push_back(c.learned.mpjpe_mm);
     pa.push_back(c.learned.pa_mpjpe_mm);
     if (c.fixed) fixed.push_back(c.fixed->mpjpe_mm);
@@ -65,6 +66,7 @@ BenchmarkSummary summarise(const std::vector<CaseResult>& cases) {
   }
   s.mean_mpjpe_mm = mean(learned);
   s.mean_pa_mpjpe_mm = mean(pa);
+  s.mean_non_collision = mean(non_collision);
   if (!fixed.empty() && fixed.size() == learned.size()) {
     s.mean_mpjpe_mm_fixed_weights = mean(fixed);
     s.ablation_ratio = *s.mean_mpjpe_mm_fixed_weights / std::max(s.mean_mpjpe_mm, 1e-9);
@@ -77,7 +79,17 @@ BenchmarkSummary summarise(const std::vector<CaseResult>& cases) {
   return s;
 }
 
+std::size_t table_index(const SyntheticCaseSpec& spec) {
+  const std::vector<SyntheticCaseSpec>& table = synthetic_case_specs();
+  const auto it = std::find_if(table.begin(), table.end(), [&](const SyntheticCaseSpec& s) { return s.name == spec.name; });
+  return std::size_t(it - table.begin());
+}
+
 }  // namespace
+
+std::uint64_t case_corruption_seed(std::uint64_t base, std::size_t table_index, int draw) {
+  return base + 1000 * std::uint64_t(table_index) + 1000000 * std::uint64_t(draw);
+}
 
 body::BodyModel benchmark_body_model(const std::string& body, const Config& config) {
   body::BodyModelOptions options;
@@ -138,65 +150,73 @@ FitScore fit_and_score(const SyntheticCase& c, const SyntheticObservations& obse
 }
 
 BenchmarkReport run_lift_benchmark(const Config& config, const BenchmarkOptions& options) {
+  require(options.draws >= 1, "the benchmark needs at least one corruption draw per case",
+          {.field = "draws", .value = std::to_string(options.draws), .expected = ">= 1"});
   const body::BodyModel model = benchmark_body_model(options.body, config);
   BenchmarkReport report;
   report.model_vertices = model.data().num_vertices();
+  report.draws = options.draws;
   report.model = fmt::format("{} ({}, {} vertices, {} faces)", options.body, body::model_kind_name(model.data().kind),
                              model.data().num_vertices(), model.data().num_faces());
   const std::vector<SyntheticCaseSpec> specs = select_case_specs(options.case_filters);
   log::info(fmt::format("lift benchmark: {} cases, body {}", specs.size(), report.model));
 
-  for (std::size_t k = 0; k < specs.size(); ++k) {
-    const SyntheticCaseSpec& spec = specs[k];
+  const std::size_t runs = specs.size() * std::size_t(options.draws);
+  std::size_t run = 0;
+  for (const SyntheticCaseSpec& spec : specs) {
     const SyntheticCase c = build_case(spec, model, config, options.scenes_dir);
-    CorruptionOptions corruption = options.corruption;
-    corruption.seed = options.corruption.seed + 1000 * std::uint64_t(k);
-    const SyntheticObservations observations =
-        synthesize_observations([&] {
-          std::vector<geometry::Camera> cameras;
-          for (const views::View& view : c.views) cameras.push_back(view.camera);
-          return cameras;
-        }(), c.truth.body.fit_joints, c.decoy_joints, corruption);
+    for (int draw = 0; draw < options.draws; ++draw, ++run) {
+      CorruptionOptions corruption = options.corruption;
+      corruption.seed = case_corruption_seed(options.corruption.seed, table_index(spec), draw);
+      const SyntheticObservations observations =
+          synthesize_observations([&] {
+            std::vector<geometry::Camera> cameras;
+            for (const views::View& view : c.views) cameras.push_back(view.camera);
+            return cameras;
+          }(), c.truth.body.fit_joints, c.decoy_joints, corruption);
 
-    CaseResult r;
-    r.name = spec.name;
-    r.prompt = spec.prompt;
-    r.scene = c.scene_path;
-    r.pose = spec.pose;
-    r.unit = c.unit;
-    r.metres_per_unit = c.metres_per_unit;
-    r.point_world = c.point_world;
-    r.direction_world = c.truth.direction;
-    r.yaw_from_spec_deg = c.truth.yaw_from_hint_deg;
-    r.views = int(c.views.size());
-    r.outlier_views = observations.outlier_views;
-    for (int v : observations.outlier_views)
-      r.outlier_kinds.emplace_back(outlier_kind_name(observations.outlier_kind[std::size_t(v)]));
-    r.truth_min_psi = c.truth.metrics.min_psi;
-    r.truth_non_collision = c.truth.metrics.non_collision;
+      CaseResult r;
+      r.name = spec.name;
+      r.draw = draw;
+      r.seed = corruption.seed;
+      r.prompt = spec.prompt;
+      r.scene = c.scene_path;
+      r.pose = spec.pose;
+      r.unit = c.unit;
+      r.metres_per_unit = c.metres_per_unit;
+      r.point_world = c.point_world;
+      r.direction_world = c.truth.direction;
+      r.yaw_from_spec_deg = c.truth.yaw_from_hint_deg;
+      r.views = int(c.views.size());
+      r.outlier_views = observations.outlier_views;
+      for (int v : observations.outlier_views)
+        r.outlier_kinds.emplace_back(outlier_kind_name(observations.outlier_kind[std::size_t(v)]));
+      r.truth_min_psi = c.truth.metrics.min_psi;
+      r.truth_non_collision = c.truth.metrics.non_collision;
 
-    log::info(fmt::format("[{}/{}] {}: fitting {} views ({} outliers), learned view weights", k + 1, specs.size(),
-                          spec.name, r.views, r.outlier_views.size()));
-    r.learned = fit_and_score(c, observations, model, config, true, &r.fitted_view_ids);
-    r.fitted_views = int(r.fitted_view_ids.size());
-    std::vector<double> clean, outlier;
-    for (std::size_t i = 0; i < r.fitted_view_ids.size(); ++i) {
-      const int view = r.fitted_view_ids[i];
-      const bool is_outlier = observations.outlier_kind[std::size_t(view)] != OutlierKind::none;
-      (is_outlier ? outlier : clean).push_back(r.learned.view_weights[i]);
+      log::info(fmt::format("[{}/{}] {}: fitting {} views ({} outliers), learned view weights", run + 1, runs,
+                            spec.name, r.views, r.outlier_views.size()));
+      r.learned = fit_and_score(c, observations, model, config, true, &r.fitted_view_ids);
+      r.fitted_views = int(r.fitted_view_ids.size());
+      std::vector<double> clean, outlier;
+      for (std::size_t i = 0; i < r.fitted_view_ids.size(); ++i) {
+        const int view = r.fitted_view_ids[i];
+        const bool is_outlier = observations.outlier_kind[std::size_t(view)] != OutlierKind::none;
+        (is_outlier ? outlier : clean).push_back(r.learned.view_weights[i]);
+      }
+      if (!clean.empty() && !outlier.empty()) r.outlier_auc = eval::roc_auc(clean, outlier);
+      log::info(fmt::format("[{}/{}] {}: MPJPE {:.1f} mm, PA-MPJPE {:.1f} mm, pelvis {:.1f} mm, AUC {}, "
+                            "non-collision {:.4f}, {:.1f} s",
+                            run + 1, runs, spec.name, r.learned.mpjpe_mm, r.learned.pa_mpjpe_mm,
+                            r.learned.pelvis_mm, r.outlier_auc ? fmt::format("{:.3f}", *r.outlier_auc) : "n/a",
+                            r.learned.non_collision, r.learned.seconds));
+      if (options.fixed_weight_ablation) {
+        r.fixed = fit_and_score(c, observations, model, config, false);
+        log::info(fmt::format("[{}/{}] {}: fixed view weights: MPJPE {:.1f} mm, PA-MPJPE {:.1f} mm, {:.1f} s", run + 1,
+                              runs, spec.name, r.fixed->mpjpe_mm, r.fixed->pa_mpjpe_mm, r.fixed->seconds));
+      }
+      report.cases.push_back(std::move(r));
     }
-    if (!clean.empty() && !outlier.empty()) r.outlier_auc = eval::roc_auc(clean, outlier);
-    log::info(fmt::format("[{}/{}] {}: MPJPE {:.1f} mm, PA-MPJPE {:.1f} mm, pelvis {:.1f} mm, AUC {}, "
-                          "non-collision {:.4f}, {:.1f} s",
-                          k + 1, specs.size(), spec.name, r.learned.mpjpe_mm, r.learned.pa_mpjpe_mm,
-                          r.learned.pelvis_mm, r.outlier_auc ? fmt::format("{:.3f}", *r.outlier_auc) : "n/a",
-                          r.learned.non_collision, r.learned.seconds));
-    if (options.fixed_weight_ablation) {
-      r.fixed = fit_and_score(c, observations, model, config, false);
-      log::info(fmt::format("[{}/{}] {}: fixed view weights: MPJPE {:.1f} mm, PA-MPJPE {:.1f} mm, {:.1f} s", k + 1,
-                            specs.size(), spec.name, r.fixed->mpjpe_mm, r.fixed->pa_mpjpe_mm, r.fixed->seconds));
-    }
-    report.cases.push_back(std::move(r));
   }
   report.summary = summarise(report.cases);
   return report;
@@ -211,7 +231,8 @@ std::string benchmark_table(const BenchmarkReport& report) {
   std::string text = fmt::format("model: {}\n{:<22} {:>5} {:>8} {:>8} {:>8} {:>8} {:>6} {:>7} {:>7} {:>7}\n", report.model,
                                  "case", "views", "MPJPE", "PA", "pelvis", "fixed", "AUC", "noncol", "s", "s_fix");
   for (const CaseResult& c : report.cases) {
-    text += fmt::format("{:<22} {:>5} {:>8.1f} {:>8.1f} {:>8.1f} {:>8} {:>6} {:>7.4f} {:>7.1f} {:>7}\n", c.name,
+    text += fmt::format("{:<22} {:>5} {:>8.1f} {:>8.1f} {:>8.1f} {:>8} {:>6} {:>7.4f} {:>7.1f} {:>7}\n",
+                        report.draws > 1 ? fmt::format("{}#{}", c.name, c.draw) : c.name,
                         c.fitted_views, c.learned.mpjpe_mm, c.learned.pa_mpjpe_mm, c.learned.pelvis_mm,
                         c.fixed ? fmt::format("{:.1f}", c.fixed->mpjpe_mm) : "-",
                         c.outlier_auc ? fmt::format("{:.3f}", *c.outlier_auc) : "n/a", c.learned.non_collision,
@@ -224,9 +245,11 @@ std::string benchmark_table(const BenchmarkReport& report) {
   if (s.ablation_ratio)
     text += fmt::format("fixed view weights: mean MPJPE {:.1f} mm, {:.2f}x (target >= {}: {})\n",
                         *s.mean_mpjpe_mm_fixed_weights, *s.ablation_ratio, kTargetAblationRatio, met(s.ablation_met));
-  text += fmt::format("mean outlier AUC {} (target >= {}: {}); min non-collision {:.4f} (target >= {}: {})\n",
+  text += fmt::format("mean outlier AUC {} (target >= {}: {}); min non-collision {:.4f} (target >= {}: {}), "
+                      "mean {:.4f}\n",
                       s.mean_outlier_auc ? fmt::format("{:.3f}", *s.mean_outlier_auc) : "n/a", kTargetOutlierAuc,
-                      met(s.auc_met), s.min_non_collision, kTargetNonCollision, met(s.non_collision_met));
+                      met(s.auc_met), s.min_non_collision, kTargetNonCollision, met(s.non_collision_met),
+                      s.mean_non_collision);
   return text;
 }
 
@@ -234,6 +257,8 @@ std::string benchmark_json(const BenchmarkReport& report) {
   json cases = json::array();
   for (const CaseResult& c : report.cases) {
     json entry = {{"name", c.name},
+                  {"draw", c.draw},
+                  {"seed", c.seed},
                   {"prompt", c.prompt},
                   {"scene", c.scene},
                   {"scene_unit", c.unit},
@@ -273,7 +298,9 @@ std::string benchmark_json(const BenchmarkReport& report) {
                   {"mean_mpjpe_mm_fixed_weights", optional_json(s.mean_mpjpe_mm_fixed_weights)},
                   {"ablation_ratio", optional_json(s.ablation_ratio)},
                   {"mean_outlier_auc", optional_json(s.mean_outlier_auc)},
+                  {"draws", report.draws},
                   {"min_non_collision", s.min_non_collision},
+                  {"mean_non_collision", s.mean_non_collision},
                   {"targets",
                    {{"mpjpe_mm_max", kTargetMpjpeMm},
                     {"ablation_ratio_min", kTargetAblationRatio},

@@ -7,6 +7,7 @@
 //   learned view weight as the score), non-collision and contact against the case's SDF, and wall time.
 // No diffusion model or pose detector is involved: this isolates the lifting. The fit uses the axis-angle pose
 // space (no VPoser weights are available to it) and the config's schedule, SDF and self-penetration terms.
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -30,9 +31,14 @@ struct BenchmarkOptions {
   std::string body = "standin";           // "standin" | "fullsize" | a path to an SMPL-X-layout npz
   std::vector<std::string> case_filters;  // substrings of case names; empty: every case
   std::filesystem::path scenes_dir;       // the third-party scenes (INDEX.md's folder)
-  CorruptionOptions corruption;           // its seed is offset by the case's index
+  CorruptionOptions corruption;           // its seed is offset per case and draw (case_corruption_seed)
+  int draws = 1;                          // independent corruption draws per case, each fitted and scored
   bool fixed_weight_ablation = true;      // also fit with fixed view weights
 };
+
+// The corruption seed of a case's draw: offset by the case's place in the whole case table, not in the
+// selection, so a filtered run reproduces the rows of a full one. Draw 0 keeps the offsets of single-draw runs.
+std::uint64_t case_corruption_seed(std::uint64_t base, std::size_t table_index, int draw);
 
 struct FitScore {
   double mpjpe_mm = 0, pa_mpjpe_mm = 0, pelvis_mm = 0;
@@ -46,6 +52,8 @@ struct FitScore {
 
 struct CaseResult {
   std::string name, prompt, scene, pose, unit;
+  int draw = 0;                       // which corruption draw of the case (BenchmarkOptions::draws)
+  std::uint64_t seed = 0;             // its corruption seed
   double metres_per_unit = 1;
   Eigen::Vector3d point_world = Eigen::Vector3d::Zero();
   Eigen::Vector3d direction_world = Eigen::Vector3d::UnitX();
@@ -65,13 +73,15 @@ struct BenchmarkSummary {
   double mean_mpjpe_mm = 0, mean_pa_mpjpe_mm = 0;
   std::optional<double> mean_mpjpe_mm_fixed_weights, ablation_ratio;
   std::optional<double> mean_outlier_auc;
-  double min_non_collision = 1;
+  double min_non_collision = 1;   // the target's measure: every fit must keep the body out of the scene
+  double mean_non_collision = 0;  // spec 8.3's pooled mean, for comparison with published figures
   bool mpjpe_met = false, ablation_met = false, auc_met = false, non_collision_met = false;
 };
 
 struct BenchmarkReport {
   std::string model;  // the body option and what it is
   int64_t model_vertices = 0;
+  int draws = 1;  // corruption draws per case; `cases` holds one result per case and draw
   std::vector<CaseResult> cases;
   BenchmarkSummary summary;
 };
