@@ -10,7 +10,7 @@ set(GENZI_LIFT_TORCH_SOURCES
 # --- end terms, schedule, projection, energies ---
 
 # --- self-penetration ---
-list(APPEND GENZI_LIFT_SOURCES triangle_intersection.cpp self_collision_detect.cpp)
+list(APPEND GENZI_LIFT_SOURCES triangle_intersection.cpp box_pairs.cpp self_collision_detect.cpp)
 list(APPEND GENZI_LIFT_TORCH_SOURCES self_penetration.cpp)
 # --- end self-penetration ---
 
@@ -35,5 +35,5 @@ list(APPEND GENZI_LIFT_TORCH_SOURCES synthetic_cases.cpp synthetic_benchmark.cpp
 genzi_module(lift
   SOURCES ${GENZI_LIFT_SOURCES}
   TORCH_SOURCES ${GENZI_LIFT_TORCH_SOURCES}
-  DEPS genzi_body genzi_scene genzi_views genzi_render genzi_eval embree
+  DEPS genzi_body genzi_scene genzi_views genzi_render genzi_eval
 )

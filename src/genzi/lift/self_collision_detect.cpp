@@ -1,51 +1,21 @@
-// rtcCollide over a user geometry whose primitives are the triangles' boxes. Embree calls back from its TBB
-// workers with batches of box-overlapping primitive pairs; each worker confirms its pairs exactly and keeps
-// them in its own list, so the callback takes no lock.
+// The grid broad phase (box_pairs.h) proposes box-overlapping pairs and confirms each exactly on TBB's threads.
 #include "genzi/lift/self_collision_detect.h"
 
 #include <Eigen/Geometry>
-#include <embree3/rtcore.h>
-#include <tbb/enumerable_thread_specific.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
-#include <exception>
-#include <functional>
 #include <limits>
-#include <memory>
-#include <mutex>
 #include <string>
 
 #include "genzi/core/error.h"
+#include "genzi/lift/box_pairs.h"
 #include "genzi/lift/triangle_intersection.h"
-#include "genzi/scene/embree_handles.h"
 
 namespace genzi::lift {
 namespace {
 
-
-using FacePair = std::pair<int64_t, int64_t>;
-
-void check_embree(RTCDevice device, const char* during) {
-  const RTCError code = rtcGetDeviceError(device);
-  if (code != RTC_ERROR_NONE) {
-    throw Error(std::string("Embree failed during ") + during, {.field = "embree", .value = std::to_string(code)});
-  }
-}
-
 // Float boxes that contain the double triangles: rounding outwards keeps every true overlap a candidate.
-struct Box {
-  float lower[3], upper[3];
-};
-
-bool overlap(const Box& a, const Box& b) {
-  for (int k = 0; k < 3; ++k) {
-    if (a.upper[k] < b.lower[k] || b.upper[k] < a.lower[k]) return false;
-  }
-  return true;
-}
-
 Box bounding_box(const Triangle& t, double inflate) {
   Box box;
   for (int k = 0; k < 3; ++k) {
@@ -55,87 +25,6 @@ Box bounding_box(const Triangle& t, double inflate) {
     box.upper[k] = std::nextafter(static_cast<float>(high), std::numeric_limits<float>::infinity());
   }
   return box;
-}
-
-using PairTest = std::function<bool(int64_t a, int64_t b)>;
-
-struct CollideState {
-  const std::vector<Box>* boxes = nullptr;
-  const PairTest* keep = nullptr;
-  std::atomic<int64_t> candidates{0};
-  tbb::enumerable_thread_specific<std::vector<FacePair>> found;
-  std::mutex failure_mutex;
-  std::exception_ptr failure;
-};
-
-void box_bounds(const RTCBoundsFunctionArguments* args) {
-  const auto& box = (*static_cast<const std::vector<Box>*>(args->geometryUserPtr))[args->primID];
-  RTCBounds* out = args->bounds_o;
-  out->lower_x = box.lower[0];
-  out->lower_y = box.lower[1];
-  out->lower_z = box.lower[2];
-  out->upper_x = box.upper[0];
-  out->upper_y = box.upper[1];
-  out->upper_z = box.upper[2];
-}
-
-// Embree's self-collision (scene0 == scene1) reports every overlapping pair in both orders, and a primitive
-// against itself, and with user geometry it pairs whole leaves, not only overlapping boxes: the (smaller, larger)
-// report of two overlapping boxes alone is tested.
-void confirm_pairs(void* user, RTCCollision* collisions, unsigned num_collisions) {
-  auto& state = *static_cast<CollideState*>(user);
-  try {
-    auto& found = state.found.local();
-    int64_t candidates = 0;
-    for (unsigned i = 0; i < num_collisions; ++i) {
-      const int64_t a = collisions[i].primID0, b = collisions[i].primID1;
-      const auto ia = static_cast<std::size_t>(a), ib = static_cast<std::size_t>(b);
-      if (a >= b || !overlap((*state.boxes)[ia], (*state.boxes)[ib])) continue;
-      ++candidates;
-      if ((*state.keep)(a, b)) found.emplace_back(a, b);
-    }
-    state.candidates.fetch_add(candidates, std::memory_order_relaxed);
-  } catch (...) {
-    std::lock_guard lock(state.failure_mutex);
-    if (!state.failure) state.failure = std::current_exception();
-  }
-}
-
-// Every pair a < b of overlapping boxes that `keep` accepts, sorted; `candidates` counts the overlapping pairs.
-std::vector<FacePair> collide_boxes(const std::vector<Box>& boxes, const PairTest& keep, int64_t& candidates) {
-  std::vector<FacePair> pairs;
-  candidates = 0;
-  if (boxes.size() < 2) return pairs;
-  require(boxes.size() < std::numeric_limits<unsigned>::max(), "too many faces for Embree",
-          {.field = "faces", .value = std::to_string(boxes.size())});
-  // One device for the process: creating one costs milliseconds (thread pools), and a fit detects 800 times.
-  static const scene::EmbreeDevice device(rtcNewDevice(nullptr));
-  if (!device) throw Error("cannot create the Embree device", {.field = "embree"});
-  scene::EmbreeScene collision_scene(rtcNewScene(device.get()));
-  // The scene lives for one query: a quick build beats a tight tree.
-  rtcSetSceneBuildQuality(collision_scene.get(), RTC_BUILD_QUALITY_LOW);
-  {
-    scene::EmbreeGeometry geometry(rtcNewGeometry(device.get(), RTC_GEOMETRY_TYPE_USER));
-    rtcSetGeometryUserPrimitiveCount(geometry.get(), static_cast<unsigned>(boxes.size()));
-    rtcSetGeometryUserData(geometry.get(), const_cast<std::vector<Box>*>(&boxes));
-    rtcSetGeometryBoundsFunction(geometry.get(), &box_bounds, nullptr);
-    rtcCommitGeometry(geometry.get());
-    rtcAttachGeometry(collision_scene.get(), geometry.get());
-  }
-  rtcCommitScene(collision_scene.get());
-  check_embree(device.get(), "the collision scene build");
-
-  CollideState state;
-  state.boxes = &boxes;
-  state.keep = &keep;
-  rtcCollide(collision_scene.get(), collision_scene.get(), &confirm_pairs, &state);
-  check_embree(device.get(), "rtcCollide");
-  if (state.failure) std::rethrow_exception(state.failure);
-
-  for (auto& found : state.found) pairs.insert(pairs.end(), found.begin(), found.end());
-  std::sort(pairs.begin(), pairs.end());
-  candidates = state.candidates.load();
-  return pairs;
 }
 
 std::vector<Triangle> gather_triangles(std::span<const Eigen::Vector3d> vertices,
@@ -186,14 +75,16 @@ TriangleCollisions find_intersecting_triangles(std::span<const Eigen::Vector3d> 
   const std::vector<Triangle> triangles = gather_triangles(vertices, faces);
   std::vector<Box> boxes(triangles.size());
   for (std::size_t f = 0; f < triangles.size(); ++f) boxes[f] = bounding_box(triangles[f], 0.0);
-  const PairTest keep = [&](int64_t a, int64_t b) {
+  const BoxPairTest keep = [&](int64_t a, int64_t b) {
     const Triangle& ta = triangles[static_cast<std::size_t>(a)];
     const Triangle& tb = triangles[static_cast<std::size_t>(b)];
     if (triangles_share_vertex(ta, tb) || !triangles_intersect(ta, tb)) return false;
     return !filter || filter(a, b);
   };
+  BoxPairs found = overlapping_box_pairs(boxes, keep);
   TriangleCollisions result;
-  result.pairs = collide_boxes(boxes, keep, result.candidates);
+  result.pairs = std::move(found.pairs);
+  result.candidates = found.overlapping;
   keep_capacity(result, capacity);
   return result;
 }
@@ -224,11 +115,10 @@ TriangleCollisions IntersectingTriangleTracker::find(std::span<const Eigen::Vect
     std::vector<Box> boxes(triangles.size());
     for (std::size_t f = 0; f < triangles.size(); ++f) boxes[f] = bounding_box(triangles[f], margin_);
     // Faces that share a vertex index always share that vertex's coordinates: never a collision.
-    const PairTest distinct = [&](int64_t a, int64_t b) {
+    const BoxPairTest distinct = [&](int64_t a, int64_t b) {
       return !share_index(faces_[static_cast<std::size_t>(a)], faces_[static_cast<std::size_t>(b)]);
     };
-    int64_t unused = 0;
-    candidates_ = collide_boxes(boxes, distinct, unused);
+    candidates_ = overlapping_box_pairs(boxes, distinct).pairs;
     ++rebuilds_;
   }
 

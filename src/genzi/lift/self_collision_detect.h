@@ -1,6 +1,6 @@
 #pragma once
-// Broad and narrow phase of body self-collision, free of torch: Embree's rtcCollide over the triangles'
-// bounding boxes proposes pairs, the separating-axis test (triangle_intersection.h) confirms them.
+// Broad and narrow phase of body self-collision, free of torch: a grid over the triangles' bounding boxes
+// (box_pairs.h) proposes pairs, the separating-axis test (triangle_intersection.h) confirms them.
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
@@ -18,19 +18,19 @@ struct TriangleCollisions {
 };
 
 // Optional filter on confirmed pairs (face a < face b): true keeps the pair. Called concurrently from
-// Embree's threads, so it must only read shared state.
+// TBB's threads, so it must only read shared state.
 using CollisionFilter = std::function<bool(int64_t a, int64_t b)>;
 
 // Every pair of faces that intersect, except pairs sharing a vertex (coordinate equality) and pairs the
 // filter rejects. Faces must index into vertices (checked: genzi::Error otherwise). When more than
 // `capacity` pairs intersect, the smallest `capacity` in (a, b) order are kept, so the result does not depend
-// on Embree's thread schedule.
+// on the thread schedule.
 TriangleCollisions find_intersecting_triangles(std::span<const Eigen::Vector3d> vertices,
                                                std::span<const std::array<int64_t, 3>> faces, int64_t capacity,
                                                const CollisionFilter& filter = {});
 
 // The same search repeated on one mesh whose vertices move a little between calls (a fit's steps). Candidate
-// pairs (boxes overlapping once inflated by `margin`, no vertex index in common) come from Embree and are
+// pairs (boxes overlapping once inflated by `margin`, no vertex index in common) come from the grid and are
 // reused while every vertex, after the best rigid alignment onto the mesh they were found on, stays within
 // `margin` of its position then: two triangles intersecting now had boxes within that distance. Each call
 // still tests every candidate with the current boxes and the exact test, so it finds exactly the pairs

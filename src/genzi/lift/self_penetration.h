@@ -40,7 +40,7 @@ BodyPartAdjacency body_part_adjacency(const at::Tensor& lbs_weights, const at::T
 
 // vertices (V, 3), faces (F, 3): every pair of triangles that intersect (the 17-axis separating-axis test),
 // except pairs sharing a vertex (coordinate equality) and, with the filter, pairs of adjacent parts (`parts`
-// must then be given). Broad phase: Embree's rtcCollide over the triangles' bounds. Never throws on overflow:
+// must then be given). Broad phase: a grid over the triangles' bounds (box_pairs.h). Never throws on overflow:
 // beyond F * max_collisions intersecting pairs the smallest are kept and the rest counted in `dropped` (the
 // part filter runs before that bound, unlike SMPLify-X's filter on the reference's full buffer). Throws
 // genzi::Error for bad shapes, out-of-range faces or non-finite vertices.
@@ -55,8 +55,9 @@ class IntersectingTriangleTracker;
 // the pose they were found in, has moved less than that (self_collision_detect.h). Same pairs as
 // find_self_collisions; `candidates` counts the reused candidates whose boxes overlap now.
 // The default margin is what a fit runs fastest with: on the full-size body's 1600-step stage-1 fit the detector
-// took 29.6 s at 5 mm, 18.9 s at 2 mm and 16.9 s at 1 mm (a wider margin is reused longer but makes every
-// reusing call test many more candidates).
+// (grid broad phase, one thread) took 14.0 s at 1 mm, 20.0 s at 3 mm and 28.8 s at 6 mm. AdamW moves the hands
+// by millimetres a step, so the candidates are searched again at most steps whatever the margin, and a wider
+// margin only makes each search and each reusing call handle more candidates.
 class SelfCollisionDetector {
  public:
   SelfCollisionDetector(const at::Tensor& faces, const SelfPenetrationOptions& options = {},

@@ -1,0 +1,33 @@
+#pragma once
+// The broad phase of body self-collision: every pair of overlapping axis-aligned boxes among one set, found
+// through a uniform grid. Embree's rtcCollide did this before; on the full-size body (20,908 triangle boxes) it
+// handed its callback about 620,000 leaf pairs to sort out the 20,000 that overlap, and with its per-call build
+// cost 20 ms a search, most of a fit's self-penetration time. The grid visits only boxes that share a cell.
+#include <cstdint>
+#include <functional>
+#include <span>
+#include <utility>
+#include <vector>
+
+namespace genzi::lift {
+
+// Closed boxes in float: callers round outwards so that every true overlap survives the conversion.
+struct Box {
+  float lower[3], upper[3];
+};
+
+bool overlap(const Box& a, const Box& b);
+
+// Decides a candidate pair (a < b); called concurrently from TBB's threads, so it must only read shared state.
+using BoxPairTest = std::function<bool(int64_t a, int64_t b)>;
+
+struct BoxPairs {
+  std::vector<std::pair<int64_t, int64_t>> pairs;  // (a, b) with a < b, sorted
+  int64_t overlapping = 0;                         // overlapping pairs, before `keep`
+};
+
+// Every pair a < b of overlapping boxes that `keep` accepts (all of them when `keep` is empty), each once.
+// Boxes with a non-finite coordinate overlap nothing. The result does not depend on the thread schedule.
+BoxPairs overlapping_box_pairs(std::span<const Box> boxes, const BoxPairTest& keep = {});
+
+}  // namespace genzi::lift
