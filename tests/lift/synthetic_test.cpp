@@ -140,16 +140,19 @@ FitJoints standing_joints(double shift) {
 
 // A case's draw must not depend on which other cases were selected: `--cases fzk_armchair` reproduces the
 // armchair row of a full run.
-TEST(SyntheticBenchmark, CorruptionSeedFollowsTheCaseTableAndTheDraw) {
+TEST(SyntheticBenchmark, CorruptionSeedFollowsTheCaseTableNotTheSelection) {
   const std::vector<SyntheticCaseSpec>& table = synthetic_case_specs();
-  ASSERT_GE(table.size(), 5u);
-  EXPECT_EQ(case_corruption_seed(1, 0, 0), 1u);
-  EXPECT_EQ(case_corruption_seed(1, 4, 0), 4001u);
-  std::vector<std::uint64_t> seeds;
-  for (std::size_t k = 0; k < table.size(); ++k)
-    for (int draw = 0; draw < 3; ++draw) seeds.push_back(case_corruption_seed(1, k, draw));
-  std::sort(seeds.begin(), seeds.end());
-  EXPECT_EQ(std::adjacent_find(seeds.begin(), seeds.end()), seeds.end()) << "two runs would share a draw";
+  const std::vector<SyntheticCaseSpec> alone = select_case_specs({"fzk_armchair"});
+  ASSERT_EQ(alone.size(), 1u);
+  const auto place = std::find_if(table.begin(), table.end(), [&](const auto& s) { return s.name == alone[0].name; });
+  ASSERT_GT(place - table.begin(), 0) << "the test needs a case that is not first in the table";
+  EXPECT_EQ(case_corruption_seed(1, alone[0], 0), 1u + 1000u * std::uint64_t(place - table.begin()));
+  EXPECT_EQ(case_corruption_seed(1, alone[0], 0), case_corruption_seed(1, *place, 0));
+  EXPECT_EQ(case_corruption_seed(1, table.front(), 0), 1u);
+  EXPECT_NE(case_corruption_seed(1, alone[0], 1), case_corruption_seed(1, alone[0], 0));
+  SyntheticCaseSpec unknown = table.front();
+  unknown.name = "no_such_case";
+  EXPECT_THROW(case_corruption_seed(1, unknown, 0), Error);
 }
 
 TEST(SyntheticObservations, CorruptsTheStatedProportionsReproducibly) {

@@ -1,7 +1,8 @@
 // A uniform grid hashed into buckets by a counting sort. Each box is entered in every cell it touches; a pair is
 // reported only from the cell holding the lower corner of the two boxes' intersection, so once, whatever the
-// number of cells the two share. The cell edge follows the boxes' size, and grows while the boxes would make
-// too many entries (one huge box among small ones), so memory stays linear in the number of boxes.
+// number of cells the two share. The cell edge and the grid's origin come from medians, so a few huge or far
+// boxes change neither; boxes that would touch more than a few cells are kept out of the grid and tested against
+// every box instead. The edge grows only while such boxes are more than a small share.
 #include "genzi/lift/box_pairs.h"
 
 #include <tbb/blocked_range.h>
@@ -12,40 +13,39 @@
 #include <array>
 #include <bit>
 #include <cmath>
+#include <cstddef>
 #include <limits>
+#include <string>
+
+#include "genzi/core/error.h"
 
 namespace genzi::lift {
 namespace {
 
-constexpr int kCellBits = 21;  // three axes in one 64-bit key
-constexpr int64_t kMaxCell = (int64_t(1) << kCellBits) - 1;
-constexpr double kCellsPerMeanBox = 2.0;  // cell edge / mean largest box extent (measured on the full-size body)
+constexpr double kCellsPerMedianBox = 2.0;  // cell edge / median largest box extent
+constexpr double kMaxCellsPerBox = 27;      // beyond this a box is tested against all boxes instead
+constexpr double kCellLimit = 1 << 30;      // cell coordinates are clamped to +-this (int32)
 
-bool finite(const Box& b) {
+// Empty: a non-finite coordinate, or lower > upper on an axis.
+bool valid(const Box& b) {
   for (int k = 0; k < 3; ++k)
-    if (!std::isfinite(b.lower[k]) || !std::isfinite(b.upper[k])) return false;
+    if (!std::isfinite(b.lower[k]) || !std::isfinite(b.upper[k]) || b.lower[k] > b.upper[k]) return false;
   return true;
 }
 
-using Cell = std::array<int64_t, 3>;
+using Cell = std::array<int32_t, 3>;
 
 struct Grid {
   std::array<double, 3> origin{};
-  double edge = 1;
   double inverse_edge = 1;
 
-  void set_edge(double e) {
-    edge = e;
-    inverse_edge = 1 / e;
-  }
-
-  // Monotone in each coordinate, clamped at the grid's ends: a point inside two boxes lies in a cell both touch.
-  // Entries and the deduplicating corner test must use this one function.
+  // Monotone in each coordinate, clamped: a point inside two boxes lies in a cell both boxes touch. Entries and
+  // the deduplicating corner test must use this one function.
   Cell cell(const float* point) const {
     Cell c;
-    for (int k = 0; k < 3; ++k) {
-      const double i = std::floor((double(point[k]) - origin[static_cast<std::size_t>(k)]) * inverse_edge);
-      c[static_cast<std::size_t>(k)] = static_cast<int64_t>(std::clamp(i, 0.0, double(kMaxCell)));
+    for (std::size_t k = 0; k < 3; ++k) {
+      const double i = std::floor((double(point[k]) - origin[k]) * inverse_edge);
+      c[k] = static_cast<int32_t>(std::clamp(i, -kCellLimit, kCellLimit));
     }
     return c;
   }
@@ -53,57 +53,78 @@ struct Grid {
   double cells_touched(const Box& b) const {
     const Cell lo = cell(b.lower), hi = cell(b.upper);
     double count = 1;
-    for (std::size_t k = 0; k < 3; ++k) count *= double(hi[k] - lo[k] + 1);
+    for (std::size_t k = 0; k < 3; ++k) count *= double(hi[k]) - double(lo[k]) + 1;
     return count;
   }
 };
 
-uint64_t cell_key(const Cell& c) {
-  return uint64_t(c[0]) << (2 * kCellBits) | uint64_t(c[1]) << kCellBits | uint64_t(c[2]);
+std::size_t cell_hash(const Cell& c) {
+  uint64_t h = uint64_t(uint32_t(c[0]));
+  h = h * 0x9E3779B97F4A7C15ull ^ uint64_t(uint32_t(c[1]));
+  h = h * 0x9E3779B97F4A7C15ull ^ uint64_t(uint32_t(c[2]));
+  return std::size_t(h * 0x9E3779B97F4A7C15ull);
 }
 
 // The box is copied in: a cell's entries are then one contiguous run for the pair loop.
 struct Entry {
-  uint64_t key;
-  int64_t index;
+  Cell cell;
+  int32_t index;
   Box box;
 };
 
-Grid make_grid(std::span<const Box> boxes, const std::vector<int64_t>& live) {
-  Grid grid;
-  std::array<double, 3> lower, upper;
-  lower.fill(std::numeric_limits<double>::infinity());
-  upper.fill(-std::numeric_limits<double>::infinity());
-  double extent_sum = 0;
-  for (int64_t i : live) {
-    const Box& b = boxes[static_cast<std::size_t>(i)];
-    double largest = 0;
-    for (std::size_t k = 0; k < 3; ++k) {
-      lower[k] = std::min(lower[k], double(b.lower[k]));
-      upper[k] = std::max(upper[k], double(b.upper[k]));
-      largest = std::max(largest, double(b.upper[k]) - double(b.lower[k]));
-    }
-    extent_sum += largest;
-  }
-  grid.origin = lower;
-  double span = 0;
-  for (std::size_t k = 0; k < 3; ++k) span = std::max(span, upper[k] - lower[k]);
-  const double edge = std::max(kCellsPerMeanBox * extent_sum / double(live.size()), span / double(kMaxCell));
-  grid.set_edge(edge > 0 ? edge : 1);  // 0: every box is the same point
+double median(std::vector<double>& values) {
+  const auto middle = values.begin() + std::ptrdiff_t(values.size() / 2);
+  std::nth_element(values.begin(), middle, values.end());
+  return *middle;
+}
 
-  const double budget = 16.0 * double(live.size()) + 4096.0;
-  for (;;) {
-    double entries = 0;
-    for (int64_t i : live) entries += grid.cells_touched(boxes[static_cast<std::size_t>(i)]);
-    if (entries <= budget) break;
-    grid.set_edge(2 * grid.edge);
+struct Layout {
+  Grid grid;
+  std::vector<int32_t> gridded, large;  // boxes entered in the grid, boxes tested against all
+  std::vector<char> is_large;           // per box index
+};
+
+Layout lay_out(std::span<const Box> boxes, const std::vector<int32_t>& live) {
+  Layout layout;
+  std::vector<double> extents, centre[3];
+  extents.reserve(live.size());
+  for (int32_t i : live) {
+    const Box& b = boxes[std::size_t(i)];
+    double largest = 0;
+    for (int k = 0; k < 3; ++k) {
+      largest = std::max(largest, double(b.upper[k]) - double(b.lower[k]));
+      centre[k].push_back(0.5 * (double(b.lower[k]) + double(b.upper[k])));
+    }
+    extents.push_back(largest);
   }
-  return grid;
+  for (std::size_t k = 0; k < 3; ++k) layout.grid.origin[k] = median(centre[k]);
+  double edge = kCellsPerMedianBox * median(extents);
+  if (!(edge > 0)) edge = 1;  // most boxes are points: any edge does
+  // Few large boxes: their all-pairs tests cost at most about live^2 / 64.
+  const std::size_t large_allowed = std::max<std::size_t>(16, live.size() / 64);
+  for (;;) {
+    layout.grid.inverse_edge = 1 / edge;
+    layout.gridded.clear();
+    layout.large.clear();
+    for (int32_t i : live)
+      (layout.grid.cells_touched(boxes[std::size_t(i)]) <= kMaxCellsPerBox ? layout.gridded : layout.large).push_back(i);
+    if (layout.large.size() <= large_allowed || !std::isfinite(2 * edge)) break;
+    edge *= 2;
+  }
+  layout.is_large.assign(boxes.size(), 0);
+  for (int32_t i : layout.large) layout.is_large[std::size_t(i)] = 1;
+  return layout;
 }
 
 struct Found {
   std::vector<std::pair<int64_t, int64_t>> pairs;
   int64_t overlapping = 0;
+
+  void consider(int64_t a, int64_t b, const BoxPairTest& keep) {
+    ++overlapping;
+    if (a > b) std::swap(a, b);
+    if (!keep || keep(a, b)) pairs.emplace_back(a, b);
+  }
 };
 
 }  // namespace
@@ -116,37 +137,39 @@ bool overlap(const Box& a, const Box& b) {
 }
 
 BoxPairs overlapping_box_pairs(std::span<const Box> boxes, const BoxPairTest& keep) {
+  require(boxes.size() < std::size_t(std::numeric_limits<int32_t>::max()), "too many boxes for the collision grid",
+          {.field = "boxes", .value = std::to_string(boxes.size()), .expected = "< 2^31"});
   BoxPairs result;
-  std::vector<int64_t> live;
+  std::vector<int32_t> live;
   live.reserve(boxes.size());
   for (std::size_t i = 0; i < boxes.size(); ++i)
-    if (finite(boxes[i])) live.push_back(static_cast<int64_t>(i));
+    if (valid(boxes[i])) live.push_back(static_cast<int32_t>(i));
   if (live.size() < 2) return result;
-  const Grid grid = make_grid(boxes, live);
+  const Layout layout = lay_out(boxes, live);
+  const Grid& grid = layout.grid;
 
   std::vector<Entry> entries;
-  for (int64_t i : live) {
-    const Box& b = boxes[static_cast<std::size_t>(i)];
+  for (int32_t i : layout.gridded) {
+    const Box& b = boxes[std::size_t(i)];
     const Cell lo = grid.cell(b.lower), hi = grid.cell(b.upper);
-    for (int64_t x = lo[0]; x <= hi[0]; ++x)
-      for (int64_t y = lo[1]; y <= hi[1]; ++y)
-        for (int64_t z = lo[2]; z <= hi[2]; ++z) entries.push_back({cell_key({x, y, z}), i, b});
+    for (int32_t x = lo[0]; x <= hi[0]; ++x)
+      for (int32_t y = lo[1]; y <= hi[1]; ++y)
+        for (int32_t z = lo[2]; z <= hi[2]; ++z) entries.push_back({{x, y, z}, i, b});
   }
 
-  // Counting sort of the entries into hash buckets; a bucket may mix cells, so pairs compare keys too.
-  const std::size_t num_buckets = std::bit_ceil(entries.size());
+  // Counting sort of the entries into hash buckets; a bucket may mix cells, so pairs compare cells too.
+  const std::size_t num_buckets = std::bit_ceil(std::max<std::size_t>(entries.size(), 1));
   const int shift = 64 - std::countr_zero(num_buckets);
-  auto bucket = [&](uint64_t key) {
-    return shift >= 64 ? std::size_t(0) : std::size_t((key * 0x9E3779B97F4A7C15ull) >> shift);
-  };
+  auto bucket = [&](const Cell& c) { return shift >= 64 ? std::size_t(0) : cell_hash(c) >> shift; };
   std::vector<std::size_t> starts(num_buckets + 1, 0);
-  for (const Entry& e : entries) ++starts[bucket(e.key) + 1];
+  for (const Entry& e : entries) ++starts[bucket(e.cell) + 1];
   for (std::size_t k = 0; k < num_buckets; ++k) starts[k + 1] += starts[k];
   std::vector<Entry> sorted(entries.size());
   {
     std::vector<std::size_t> next(starts.begin(), starts.end() - 1);
-    for (const Entry& e : entries) sorted[next[bucket(e.key)]++] = e;
+    for (const Entry& e : entries) sorted[next[bucket(e.cell)]++] = e;
   }
+  entries = {};
 
   tbb::enumerable_thread_specific<Found> found;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, num_buckets, 1024), [&](const auto& range) {
@@ -156,14 +179,24 @@ BoxPairs overlapping_box_pairs(std::span<const Box> boxes, const BoxPairTest& ke
         for (std::size_t j = i + 1; j < starts[k + 1]; ++j) {
           const Entry& p = sorted[i];
           const Entry& q = sorted[j];
-          if (p.key != q.key || !overlap(p.box, q.box)) continue;
+          if (p.cell != q.cell || !overlap(p.box, q.box)) continue;
           float corner[3];
           for (int d = 0; d < 3; ++d) corner[d] = std::max(p.box.lower[d], q.box.lower[d]);
-          if (cell_key(grid.cell(corner)) != p.key) continue;
-          ++local.overlapping;
-          const int64_t a = std::min(p.index, q.index), b = std::max(p.index, q.index);
-          if (!keep || keep(a, b)) local.pairs.emplace_back(a, b);
+          if (grid.cell(corner) != p.cell) continue;
+          local.consider(p.index, q.index, keep);
         }
+      }
+    }
+  });
+  // Each large box against every box; two large boxes meet once, from the smaller index.
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, layout.large.size()), [&](const auto& range) {
+    Found& local = found.local();
+    for (std::size_t k = range.begin(); k != range.end(); ++k) {
+      const int32_t a = layout.large[k];
+      const Box& box_a = boxes[std::size_t(a)];
+      for (int32_t b : live) {
+        if (b == a || (b < a && layout.is_large[std::size_t(b)])) continue;
+        if (overlap(box_a, boxes[std::size_t(b)])) local.consider(a, b, keep);
       }
     }
   });

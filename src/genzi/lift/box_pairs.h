@@ -11,11 +11,13 @@
 
 namespace genzi::lift {
 
-// Closed boxes in float: callers round outwards so that every true overlap survives the conversion.
+// Closed boxes in float: callers round outwards so that every true overlap survives the conversion. A box with a
+// non-finite coordinate, or lower > upper on an axis, is empty.
 struct Box {
   float lower[3], upper[3];
 };
 
+// For boxes that are not empty (the pair search drops empty ones before it calls this).
 bool overlap(const Box& a, const Box& b);
 
 // Decides a candidate pair (a < b); called concurrently from TBB's threads, so it must only read shared state.
@@ -26,8 +28,11 @@ struct BoxPairs {
   int64_t overlapping = 0;                         // overlapping pairs, before `keep`
 };
 
-// Every pair a < b of overlapping boxes that `keep` accepts (all of them when `keep` is empty), each once.
-// Boxes with a non-finite coordinate overlap nothing. The result does not depend on the thread schedule.
+// Every pair a < b of overlapping boxes that `keep` accepts (all of them when `keep` is empty), each once; `keep`
+// sees each overlapping pair once. Empty boxes overlap nothing. The result does not depend on the thread
+// schedule; an exception from `keep` propagates. Memory is linear in the number of boxes whatever their sizes
+// and places; time is about linear for boxes of similar size (a mesh's triangles), and a few boxes much larger
+// or farther than the rest are each tested against all.
 BoxPairs overlapping_box_pairs(std::span<const Box> boxes, const BoxPairTest& keep = {});
 
 }  // namespace genzi::lift

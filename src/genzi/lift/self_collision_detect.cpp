@@ -16,13 +16,21 @@ namespace genzi::lift {
 namespace {
 
 // Float boxes that contain the double triangles: rounding outwards keeps every true overlap a candidate.
+// Coordinates beyond float's range are clamped to it (a cast would be undefined), so such triangles still meet
+// each other there and the exact test in double decides; NaN stays NaN, an empty box.
+float float_below(double v) {
+  constexpr double kMax = std::numeric_limits<float>::max();
+  const float f = static_cast<float>(std::clamp(v, -kMax, kMax));
+  return std::max(std::nextafter(f, -std::numeric_limits<float>::infinity()), -std::numeric_limits<float>::max());
+}
+
+float float_above(double v) { return -float_below(-v); }
+
 Box bounding_box(const Triangle& t, double inflate) {
   Box box;
   for (int k = 0; k < 3; ++k) {
-    const double low = std::min({t[0][k], t[1][k], t[2][k]}) - inflate;
-    const double high = std::max({t[0][k], t[1][k], t[2][k]}) + inflate;
-    box.lower[k] = std::nextafter(static_cast<float>(low), -std::numeric_limits<float>::infinity());
-    box.upper[k] = std::nextafter(static_cast<float>(high), std::numeric_limits<float>::infinity());
+    box.lower[k] = float_below(std::min({t[0][k], t[1][k], t[2][k]}) - inflate);
+    box.upper[k] = float_above(std::max({t[0][k], t[1][k], t[2][k]}) + inflate);
   }
   return box;
 }

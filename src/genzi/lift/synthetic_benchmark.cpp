@@ -79,16 +79,13 @@ BenchmarkSummary summarise(const std::vector<CaseResult>& cases) {
   return s;
 }
 
-std::size_t table_index(const SyntheticCaseSpec& spec) {
-  const std::vector<SyntheticCaseSpec>& table = synthetic_case_specs();
-  const auto it = std::find_if(table.begin(), table.end(), [&](const SyntheticCaseSpec& s) { return s.name == spec.name; });
-  return std::size_t(it - table.begin());
-}
-
 }  // namespace
 
-std::uint64_t case_corruption_seed(std::uint64_t base, std::size_t table_index, int draw) {
-  return base + 1000 * std::uint64_t(table_index) + 1000000 * std::uint64_t(draw);
+std::uint64_t case_corruption_seed(std::uint64_t base, const SyntheticCaseSpec& spec, int draw) {
+  const std::vector<SyntheticCaseSpec>& table = synthetic_case_specs();
+  const auto it = std::find_if(table.begin(), table.end(), [&](const SyntheticCaseSpec& s) { return s.name == spec.name; });
+  require(it != table.end(), "the case is not in the benchmark's case table", {.field = "case", .value = spec.name});
+  return base + 1000 * std::uint64_t(it - table.begin()) + 1000000 * std::uint64_t(draw);
 }
 
 body::BodyModel benchmark_body_model(const std::string& body, const Config& config) {
@@ -167,7 +164,7 @@ BenchmarkReport run_lift_benchmark(const Config& config, const BenchmarkOptions&
     const SyntheticCase c = build_case(spec, model, config, options.scenes_dir);
     for (int draw = 0; draw < options.draws; ++draw, ++run) {
       CorruptionOptions corruption = options.corruption;
-      corruption.seed = case_corruption_seed(options.corruption.seed, table_index(spec), draw);
+      corruption.seed = case_corruption_seed(options.corruption.seed, spec, draw);
       const SyntheticObservations observations =
           synthesize_observations([&] {
             std::vector<geometry::Camera> cameras;
@@ -175,6 +172,7 @@ BenchmarkReport run_lift_benchmark(const Config& config, const BenchmarkOptions&
             return cameras;
           }(), c.truth.body.fit_joints, c.decoy_joints, corruption);
 
+      const std::string label = options.draws > 1 ? fmt::format("{}#{}", spec.name, draw) : spec.name;
       CaseResult r;
       r.name = spec.name;
       r.draw = draw;
@@ -194,8 +192,8 @@ BenchmarkReport run_lift_benchmark(const Config& config, const BenchmarkOptions&
       r.truth_min_psi = c.truth.metrics.min_psi;
       r.truth_non_collision = c.truth.metrics.non_collision;
 
-      log::info(fmt::format("[{}/{}] {}: fitting {} views ({} outliers), learned view weights", run + 1, runs,
-                            spec.name, r.views, r.outlier_views.size()));
+      log::info(fmt::format("[{}/{}] {} (seed {}): fitting {} views ({} outliers), learned view weights", run + 1,
+                            runs, label, r.seed, r.views, r.outlier_views.size()));
       r.learned = fit_and_score(c, observations, model, config, true, &r.fitted_view_ids);
       r.fitted_views = int(r.fitted_view_ids.size());
       std::vector<double> clean, outlier;
@@ -207,13 +205,13 @@ BenchmarkReport run_lift_benchmark(const Config& config, const BenchmarkOptions&
       if (!clean.empty() && !outlier.empty()) r.outlier_auc = eval::roc_auc(clean, outlier);
       log::info(fmt::format("[{}/{}] {}: MPJPE {:.1f} mm, PA-MPJPE {:.1f} mm, pelvis {:.1f} mm, AUC {}, "
                             "non-collision {:.4f}, {:.1f} s",
-                            run + 1, runs, spec.name, r.learned.mpjpe_mm, r.learned.pa_mpjpe_mm,
+                            run + 1, runs, label, r.learned.mpjpe_mm, r.learned.pa_mpjpe_mm,
                             r.learned.pelvis_mm, r.outlier_auc ? fmt::format("{:.3f}", *r.outlier_auc) : "n/a",
                             r.learned.non_collision, r.learned.seconds));
       if (options.fixed_weight_ablation) {
         r.fixed = fit_and_score(c, observations, model, config, false);
         log::info(fmt::format("[{}/{}] {}: fixed view weights: MPJPE {:.1f} mm, PA-MPJPE {:.1f} mm, {:.1f} s", run + 1,
-                              runs, spec.name, r.fixed->mpjpe_mm, r.fixed->pa_mpjpe_mm, r.fixed->seconds));
+                              runs, label, r.fixed->mpjpe_mm, r.fixed->pa_mpjpe_mm, r.fixed->seconds));
       }
       report.cases.push_back(std::move(r));
     }
@@ -292,7 +290,11 @@ std::string benchmark_json(const BenchmarkReport& report) {
     cases.push_back(std::move(entry));
   }
   const BenchmarkSummary& s = report.summary;
-  json summary = {{"cases", report.cases.size()},
+  std::vector<std::string> names;
+  for (const CaseResult& c : report.cases)
+    if (std::find(names.begin(), names.end(), c.name) == names.end()) names.push_back(c.name);
+  json summary = {{"cases", names.size()},
+                  {"fits", report.cases.size()},
                   {"mean_mpjpe_mm", s.mean_mpjpe_mm},
                   {"mean_pa_mpjpe_mm", s.mean_pa_mpjpe_mm},
                   {"mean_mpjpe_mm_fixed_weights", optional_json(s.mean_mpjpe_mm_fixed_weights)},

@@ -36,9 +36,11 @@ struct BenchmarkOptions {
   bool fixed_weight_ablation = true;      // also fit with fixed view weights
 };
 
-// The corruption seed of a case's draw: offset by the case's place in the whole case table, not in the
-// selection, so a filtered run reproduces the rows of a full one. Draw 0 keeps the offsets of single-draw runs.
-std::uint64_t case_corruption_seed(std::uint64_t base, std::size_t table_index, int draw);
+// The corruption seed of a case's draw: base + 1000 * the case's place in the whole case table (not in the
+// selection, so a filtered run reproduces the rows of a full one) + 1,000,000 * draw, which keeps the seeds of
+// single-draw runs. Seeds alias across bases that differ by a multiple of 1000 (one case's draw is another
+// base's case): sweep with --draws, not over `seed`. Throws genzi::Error for a case not in the table.
+std::uint64_t case_corruption_seed(std::uint64_t base, const SyntheticCaseSpec& spec, int draw);
 
 struct FitScore {
   double mpjpe_mm = 0, pa_mpjpe_mm = 0, pelvis_mm = 0;
@@ -81,7 +83,7 @@ struct BenchmarkSummary {
 struct BenchmarkReport {
   std::string model;  // the body option and what it is
   int64_t model_vertices = 0;
-  int draws = 1;  // corruption draws per case; `cases` holds one result per case and draw
+  int draws = 1;  // corruption draws per case; `cases` holds one result per case and draw, keyed by (name, draw)
   std::vector<CaseResult> cases;
   BenchmarkSummary summary;
 };
