@@ -146,6 +146,75 @@ FitScore fit_and_score(const SyntheticCase& c, const SyntheticObservations& obse
   return score;
 }
 
+namespace {
+
+// "name" in single-draw runs, "name#draw" otherwise: the table's and the progress lines' row label.
+std::string run_label(const std::string& name, int draw, int draws) {
+  return draws > 1 ? fmt::format("{}#{}", name, draw) : name;
+}
+
+// Where one run sits in the benchmark, for the progress lines.
+struct RunPlace {
+  std::size_t run, runs;
+  int draw, draws;
+};
+
+// One corruption draw of a case: its observations, the learned-weight fit, and the ablation when asked.
+CaseResult run_draw(const SyntheticCase& c, const std::vector<geometry::Camera>& cameras, const RunPlace& place,
+                    const body::BodyModel& model, const Config& config, const BenchmarkOptions& options) {
+  const SyntheticCaseSpec& spec = c.spec;
+  CorruptionOptions corruption = options.corruption;
+  corruption.seed = case_corruption_seed(options.corruption.seed, spec, place.draw);
+  const SyntheticObservations observations =
+      synthesize_observations(cameras, c.truth.body.fit_joints, c.decoy_joints, corruption);
+
+  const std::string label = run_label(spec.name, place.draw, place.draws);
+  CaseResult r;
+  r.name = spec.name;
+  r.draw = place.draw;
+  r.seed = corruption.seed;
+  r.prompt = spec.prompt;
+  r.scene = c.scene_path;
+  r.pose = spec.pose;
+  r.unit = c.unit;
+  r.metres_per_unit = c.metres_per_unit;
+  r.point_world = c.point_world;
+  r.direction_world = c.truth.direction;
+  r.yaw_from_spec_deg = c.truth.yaw_from_hint_deg;
+  r.views = int(c.views.size());
+  r.outlier_views = observations.outlier_views;
+  for (int v : observations.outlier_views)
+    r.outlier_kinds.emplace_back(outlier_kind_name(observations.outlier_kind[std::size_t(v)]));
+  r.truth_min_psi = c.truth.metrics.min_psi;
+  r.truth_non_collision = c.truth.metrics.non_collision;
+
+  log::info(fmt::format("[{}/{}] {} (seed {}): fitting {} views ({} outliers), learned view weights", place.run + 1,
+                        place.runs, label, r.seed, r.views, r.outlier_views.size()));
+  r.learned = fit_and_score(c, observations, model, config, true, &r.fitted_view_ids);
+  r.fitted_views = int(r.fitted_view_ids.size());
+  std::vector<double> clean, outlier;
+  for (std::size_t i = 0; i < r.fitted_view_ids.size(); ++i) {
+    const int view = r.fitted_view_ids[i];
+    const bool is_outlier = observations.outlier_kind[std::size_t(view)] != OutlierKind::none;
+    (is_outlier ? outlier : clean).push_back(r.learned.view_weights[i]);
+  }
+  if (!clean.empty() && !outlier.empty()) r.outlier_auc = eval::roc_auc(clean, outlier);
+  log::info(fmt::format("[{}/{}] {}: MPJPE {:.1f} mm, PA-MPJPE {:.1f} mm, pelvis {:.1f} mm, AUC {}, "
+                        "non-collision {:.4f}, {:.1f} s",
+                        place.run + 1, place.runs, label, r.learned.mpjpe_mm, r.learned.pa_mpjpe_mm,
+                        r.learned.pelvis_mm, r.outlier_auc ? fmt::format("{:.3f}", *r.outlier_auc) : "n/a",
+                        r.learned.non_collision, r.learned.seconds));
+  if (options.fixed_weight_ablation) {
+    r.fixed = fit_and_score(c, observations, model, config, false);
+    log::info(fmt::format("[{}/{}] {}: fixed view weights: MPJPE {:.1f} mm, PA-MPJPE {:.1f} mm, {:.1f} s",
+                          place.run + 1, place.runs, label, r.fixed->mpjpe_mm, r.fixed->pa_mpjpe_mm,
+                          r.fixed->seconds));
+  }
+  return r;
+}
+
+}  // namespace
+
 BenchmarkReport run_lift_benchmark(const Config& config, const BenchmarkOptions& options) {
   require(options.draws >= 1, "the benchmark needs at least one corruption draw per case",
           {.field = "draws", .value = std::to_string(options.draws), .expected = ">= 1"});
@@ -158,63 +227,13 @@ BenchmarkReport run_lift_benchmark(const Config& config, const BenchmarkOptions&
   const std::vector<SyntheticCaseSpec> specs = select_case_specs(options.case_filters);
   log::info(fmt::format("lift benchmark: {} cases, body {}", specs.size(), report.model));
 
-  const std::size_t runs = specs.size() * std::size_t(options.draws);
-  std::size_t run = 0;
+  RunPlace place{.run = 0, .runs = specs.size() * std::size_t(options.draws), .draw = 0, .draws = options.draws};
   for (const SyntheticCaseSpec& spec : specs) {
     const SyntheticCase c = build_case(spec, model, config, options.scenes_dir);
-    for (int draw = 0; draw < options.draws; ++draw, ++run) {
-      CorruptionOptions corruption = options.corruption;
-      corruption.seed = case_corruption_seed(options.corruption.seed, spec, draw);
-      const SyntheticObservations observations =
-          synthesize_observations([&] {
-            std::vector<geometry::Camera> cameras;
-            for (const views::View& view : c.views) cameras.push_back(view.camera);
-            return cameras;
-          }(), c.truth.body.fit_joints, c.decoy_joints, corruption);
-
-      const std::string label = options.draws > 1 ? fmt::format("{}#{}", spec.name, draw) : spec.name;
-      CaseResult r;
-      r.name = spec.name;
-      r.draw = draw;
-      r.seed = corruption.seed;
-      r.prompt = spec.prompt;
-      r.scene = c.scene_path;
-      r.pose = spec.pose;
-      r.unit = c.unit;
-      r.metres_per_unit = c.metres_per_unit;
-      r.point_world = c.point_world;
-      r.direction_world = c.truth.direction;
-      r.yaw_from_spec_deg = c.truth.yaw_from_hint_deg;
-      r.views = int(c.views.size());
-      r.outlier_views = observations.outlier_views;
-      for (int v : observations.outlier_views)
-        r.outlier_kinds.emplace_back(outlier_kind_name(observations.outlier_kind[std::size_t(v)]));
-      r.truth_min_psi = c.truth.metrics.min_psi;
-      r.truth_non_collision = c.truth.metrics.non_collision;
-
-      log::info(fmt::format("[{}/{}] {} (seed {}): fitting {} views ({} outliers), learned view weights", run + 1,
-                            runs, label, r.seed, r.views, r.outlier_views.size()));
-      r.learned = fit_and_score(c, observations, model, config, true, &r.fitted_view_ids);
-      r.fitted_views = int(r.fitted_view_ids.size());
-      std::vector<double> clean, outlier;
-      for (std::size_t i = 0; i < r.fitted_view_ids.size(); ++i) {
-        const int view = r.fitted_view_ids[i];
-        const bool is_outlier = observations.outlier_kind[std::size_t(view)] != OutlierKind::none;
-        (is_outlier ? outlier : clean).push_back(r.learned.view_weights[i]);
-      }
-      if (!clean.empty() && !outlier.empty()) r.outlier_auc = eval::roc_auc(clean, outlier);
-      log::info(fmt::format("[{}/{}] {}: MPJPE {:.1f} mm, PA-MPJPE {:.1f} mm, pelvis {:.1f} mm, AUC {}, "
-                            "non-collision {:.4f}, {:.1f} s",
-                            run + 1, runs, label, r.learned.mpjpe_mm, r.learned.pa_mpjpe_mm,
-                            r.learned.pelvis_mm, r.outlier_auc ? fmt::format("{:.3f}", *r.outlier_auc) : "n/a",
-                            r.learned.non_collision, r.learned.seconds));
-      if (options.fixed_weight_ablation) {
-        r.fixed = fit_and_score(c, observations, model, config, false);
-        log::info(fmt::format("[{}/{}] {}: fixed view weights: MPJPE {:.1f} mm, PA-MPJPE {:.1f} mm, {:.1f} s", run + 1,
-                              runs, label, r.fixed->mpjpe_mm, r.fixed->pa_mpjpe_mm, r.fixed->seconds));
-      }
-      report.cases.push_back(std::move(r));
-    }
+    std::vector<geometry::Camera> cameras;
+    for (const views::View& view : c.views) cameras.push_back(view.camera);
+    for (place.draw = 0; place.draw < options.draws; ++place.draw, ++place.run)
+      report.cases.push_back(run_draw(c, cameras, place, model, config, options));
   }
   report.summary = summarise(report.cases);
   return report;
@@ -230,7 +249,7 @@ std::string benchmark_table(const BenchmarkReport& report) {
                                  "case", "views", "MPJPE", "PA", "pelvis", "fixed", "AUC", "noncol", "s", "s_fix");
   for (const CaseResult& c : report.cases) {
     text += fmt::format("{:<22} {:>5} {:>8.1f} {:>8.1f} {:>8.1f} {:>8} {:>6} {:>7.4f} {:>7.1f} {:>7}\n",
-                        report.draws > 1 ? fmt::format("{}#{}", c.name, c.draw) : c.name,
+                        run_label(c.name, c.draw, report.draws),
                         c.fitted_views, c.learned.mpjpe_mm, c.learned.pa_mpjpe_mm, c.learned.pelvis_mm,
                         c.fixed ? fmt::format("{:.1f}", c.fixed->mpjpe_mm) : "-",
                         c.outlier_auc ? fmt::format("{:.3f}", *c.outlier_auc) : "n/a", c.learned.non_collision,
