@@ -58,6 +58,9 @@ struct Grid {
   }
 };
 
+// std::array's == goes through memcmp, a library call: this runs for every pair of entries in a bucket.
+bool same_cell(const Cell& a, const Cell& b) { return a[0] == b[0] && a[1] == b[1] && a[2] == b[2]; }
+
 std::size_t cell_hash(const Cell& c) {
   uint64_t h = uint64_t(uint32_t(c[0]));
   h = h * 0x9E3779B97F4A7C15ull ^ uint64_t(uint32_t(c[1]));
@@ -179,10 +182,10 @@ BoxPairs overlapping_box_pairs(std::span<const Box> boxes, const BoxPairTest& ke
         for (std::size_t j = i + 1; j < starts[k + 1]; ++j) {
           const Entry& p = sorted[i];
           const Entry& q = sorted[j];
-          if (p.cell != q.cell || !overlap(p.box, q.box)) continue;
+          if (!same_cell(p.cell, q.cell) || !overlap(p.box, q.box)) continue;
           float corner[3];
           for (int d = 0; d < 3; ++d) corner[d] = std::max(p.box.lower[d], q.box.lower[d]);
-          if (grid.cell(corner) != p.cell) continue;
+          if (!same_cell(grid.cell(corner), p.cell)) continue;
           local.consider(p.index, q.index, keep);
         }
       }

@@ -2,6 +2,8 @@
 #include "genzi/lift/self_collision_detect.h"
 
 #include <Eigen/Geometry>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
@@ -132,16 +134,25 @@ TriangleCollisions IntersectingTriangleTracker::find(std::span<const Eigen::Vect
 
   std::vector<Box> boxes(triangles.size());
   for (std::size_t f = 0; f < triangles.size(); ++f) boxes[f] = bounding_box(triangles[f], 0.0);
+  // Tested on TBB's threads into one verdict per candidate, then gathered in the candidates' (sorted) order.
+  enum Verdict : char { apart, overlapping, intersecting };
+  std::vector<char> verdicts(candidates_.size(), apart);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, candidates_.size(), 512), [&](const auto& range) {
+    for (std::size_t k = range.begin(); k != range.end(); ++k) {
+      const auto [a, b] = candidates_[k];
+      const auto ia = static_cast<std::size_t>(a), ib = static_cast<std::size_t>(b);
+      if (!overlap(boxes[ia], boxes[ib])) continue;
+      const Triangle& ta = triangles[ia];
+      const Triangle& tb = triangles[ib];
+      const bool hit = !triangles_share_vertex(ta, tb) && triangles_intersect(ta, tb) && (!filter || filter(a, b));
+      verdicts[k] = hit ? intersecting : overlapping;
+    }
+  });
   TriangleCollisions result;
-  for (const auto& [a, b] : candidates_) {
-    const auto ia = static_cast<std::size_t>(a), ib = static_cast<std::size_t>(b);
-    if (!overlap(boxes[ia], boxes[ib])) continue;
-    const Triangle& ta = triangles[ia];
-    const Triangle& tb = triangles[ib];
+  for (std::size_t k = 0; k < candidates_.size(); ++k) {
+    if (verdicts[k] == apart) continue;
     ++result.candidates;
-    if (triangles_share_vertex(ta, tb) || !triangles_intersect(ta, tb)) continue;
-    if (filter && !filter(a, b)) continue;
-    result.pairs.emplace_back(a, b);
+    if (verdicts[k] == intersecting) result.pairs.push_back(candidates_[k]);
   }
   keep_capacity(result, capacity);
   return result;
