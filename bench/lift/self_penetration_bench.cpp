@@ -7,6 +7,7 @@
 
 #include <array>
 #include <string>
+#include <vector>
 
 #include "genzi/body/body_model.h"
 #include "genzi/body/model_data.h"
@@ -83,19 +84,28 @@ void BM_DetectReused(benchmark::State& state) {
 }
 BENCHMARK(BM_DetectReused)->ArgsProduct({{0, 1}, {0, 1}})->Unit(benchmark::kMillisecond);
 
-// The fit's usual case: the body moved beyond the reuse margin since the last search, so the candidates are
-// searched again (alternating between the two poses forces that every call).
+// The fit's usual case: the body moves beyond the reuse margin between calls, so candidates cannot be reused.
+// The vertices walk back and forth along 32 steps from rest to the arm through the torso (about 1 cm a step for
+// the forearm): mostly exact searches, with a candidate search every
+// IntersectingTriangleTracker::kExactSearchesBeforeRetry + 1 calls.
 void BM_DetectMoved(benchmark::State& state) {
   genzi::lift::SelfCollisionDetector detector(bodies(state).faces);
-  const at::Tensor* poses[2] = {&bodies(state).rest, &bodies(state).arm_through_torso};
+  constexpr int kSteps = 32;
+  std::vector<at::Tensor> path;
+  for (int k = 0; k <= kSteps; ++k) {
+    const double t = static_cast<double>(k) / kSteps;
+    path.push_back((bodies(state).rest * (1 - t) + bodies(state).arm_through_torso * t).contiguous());
+  }
   SelfCollisions found;
   int64_t calls = 0;
   for (auto _ : state) {
-    found = detector.detect(*poses[calls++ % 2]);
+    const int64_t phase = calls++ % (2 * kSteps);
+    found = detector.detect(path[static_cast<std::size_t>(phase <= kSteps ? phase : 2 * kSteps - phase)]);
     benchmark::DoNotOptimize(found.pairs.data_ptr());
   }
   report(state, found);
   state.counters["rebuilds_per_call"] = static_cast<double>(detector.rebuilds()) / static_cast<double>(calls);
+  state.counters["exact_per_call"] = static_cast<double>(detector.exact_searches()) / static_cast<double>(calls);
 }
 BENCHMARK(BM_DetectMoved)->Args({0, 0})->Args({0, 1})->Unit(benchmark::kMillisecond);
 

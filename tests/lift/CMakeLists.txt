@@ -10,7 +10,7 @@ set(GENZI_LIFT_TEST_TORCH_SOURCES
 # --- end terms, schedule, projection, energies ---
 
 # --- self-penetration ---
-list(APPEND GENZI_LIFT_TEST_SOURCES triangle_intersection_test.cpp box_pairs_test.cpp)
+list(APPEND GENZI_LIFT_TEST_SOURCES triangle_intersection_test.cpp box_pairs_test.cpp self_collision_detect_test.cpp)
 list(APPEND GENZI_LIFT_TEST_TORCH_SOURCES self_penetration_test.cpp)
 # --- end self-penetration ---
 

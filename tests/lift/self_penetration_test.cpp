@@ -353,7 +353,7 @@ namespace genzi::lift {
 namespace {
 
 // The reusing detector must find exactly what a fresh search finds, along a path of small steps that also
-// moves the body rigidly (which must not force new searches), and search afresh after a jump.
+// moves the body rigidly (which must not force new searches), and search afresh (for candidates or exactly) after a jump.
 TEST_F(StandinSelfPenetration, DetectorMatchesFreshSearchAndReusesCandidates) {
   SelfCollisionDetector detector(model_->faces(), {}, nullptr, /*margin=*/0.005);
   const at::Tensor target = arm_through_torso_pose();
@@ -368,9 +368,9 @@ TEST_F(StandinSelfPenetration, DetectorMatchesFreshSearchAndReusesCandidates) {
     ASSERT_TRUE(torch::equal(fresh.pairs, reused.pairs)) << "step " << i;
   }
   EXPECT_LT(detector.rebuilds(), steps / 2);
-  const int64_t before = detector.rebuilds();
+  const int64_t before = detector.rebuilds() + detector.exact_searches();
   detector.detect(vertices_of(body_pose({})));
-  EXPECT_EQ(detector.rebuilds(), before + 1);
+  EXPECT_EQ(detector.rebuilds() + detector.exact_searches(), before + 1);
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -76,16 +77,17 @@ bool share_index(const std::array<int64_t, 3>& a, const std::array<int64_t, 3>& 
   return false;
 }
 
-}  // namespace
-
-TriangleCollisions find_intersecting_triangles(std::span<const Eigen::Vector3d> vertices,
-                                               std::span<const std::array<int64_t, 3>> faces, int64_t capacity,
-                                               const CollisionFilter& filter) {
-  require_capacity(capacity);
-  const std::vector<Triangle> triangles = gather_triangles(vertices, faces);
+// `candidates` counts the box-overlapping pairs, or with `distinct_only` those that share no vertex index (what
+// the tracker's candidates hold).
+TriangleCollisions search_exactly(std::span<const Triangle> triangles, std::span<const std::array<int64_t, 3>> faces,
+                                  int64_t capacity, const CollisionFilter& filter, bool distinct_only) {
   std::vector<Box> boxes(triangles.size());
   for (std::size_t f = 0; f < triangles.size(); ++f) boxes[f] = bounding_box(triangles[f], 0.0);
+  std::atomic<int64_t> distinct{0};
   const BoxPairTest keep = [&](int64_t a, int64_t b) {
+    // Most box-overlapping pairs are mesh neighbours: a shared index settles them before the coordinates.
+    if (share_index(faces[static_cast<std::size_t>(a)], faces[static_cast<std::size_t>(b)])) return false;
+    distinct.fetch_add(1, std::memory_order_relaxed);
     const Triangle& ta = triangles[static_cast<std::size_t>(a)];
     const Triangle& tb = triangles[static_cast<std::size_t>(b)];
     if (triangles_share_vertex(ta, tb) || !triangles_intersect(ta, tb)) return false;
@@ -94,9 +96,18 @@ TriangleCollisions find_intersecting_triangles(std::span<const Eigen::Vector3d> 
   BoxPairs found = overlapping_box_pairs(boxes, keep);
   TriangleCollisions result;
   result.pairs = std::move(found.pairs);
-  result.candidates = found.overlapping;
+  result.candidates = distinct_only ? distinct.load() : found.overlapping;
   keep_capacity(result, capacity);
   return result;
+}
+
+}  // namespace
+
+TriangleCollisions find_intersecting_triangles(std::span<const Eigen::Vector3d> vertices,
+                                               std::span<const std::array<int64_t, 3>> faces, int64_t capacity,
+                                               const CollisionFilter& filter) {
+  require_capacity(capacity);
+  return search_exactly(gather_triangles(vertices, faces), faces, capacity, filter, false);
 }
 
 IntersectingTriangleTracker::IntersectingTriangleTracker(std::vector<std::array<int64_t, 3>> faces, double margin)
@@ -120,7 +131,17 @@ TriangleCollisions IntersectingTriangleTracker::find(std::span<const Eigen::Vect
     const Eigen::Matrix3Xd aligned = (align.topLeftCorner<3, 3>() * current).colwise() + align.topRightCorner<3, 1>();
     valid = (aligned - reference_).colwise().norm().maxCoeff() <= margin_;
   }
-  if (!valid) {
+  if (valid) {
+    ++reuses_;
+  } else if (reference_.cols() == n && reuses_ == 0 && exact_streak_ < kExactSearchesBeforeRetry) {
+    // The last candidates were never reused: the body moves faster than the margin, and an exact search is
+    // cheaper than a search with inflated boxes whose candidates would be thrown away again. Same pairs.
+    ++exact_searches_;
+    ++exact_streak_;
+    return search_exactly(triangles, faces_, capacity, filter, true);
+  } else {
+    reuses_ = 0;
+    exact_streak_ = 0;
     reference_ = current;
     std::vector<Box> boxes(triangles.size());
     for (std::size_t f = 0; f < triangles.size(); ++f) boxes[f] = bounding_box(triangles[f], margin_);

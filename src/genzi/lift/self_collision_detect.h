@@ -35,12 +35,19 @@ TriangleCollisions find_intersecting_triangles(std::span<const Eigen::Vector3d> 
 // `margin` of its position then: two triangles intersecting now had boxes within that distance. Each call
 // still tests every candidate with the current boxes and the exact test, so it finds exactly the pairs
 // find_intersecting_triangles finds; `candidates` counts the box-overlapping candidates.
+// When the body moves faster than the margin (a fit's hands move millimetres a step), candidates found with
+// inflated boxes are thrown away unused, and such a search costs more than an exact one. So after a candidate set
+// that was never reused, calls that cannot reuse search exactly (find_intersecting_triangles) and keep no
+// candidates, until kExactSearchesBeforeRetry of them in a row; then candidates are searched for again.
 class IntersectingTriangleTracker {
  public:
+  static constexpr int64_t kExactSearchesBeforeRetry = 8;
+
   IntersectingTriangleTracker(std::vector<std::array<int64_t, 3>> faces, double margin);
   TriangleCollisions find(std::span<const Eigen::Vector3d> vertices, int64_t capacity,
                           const CollisionFilter& filter = {});
-  int64_t rebuilds() const { return rebuilds_; }
+  int64_t rebuilds() const { return rebuilds_; }  // candidate sets searched for (inflated boxes)
+  int64_t exact_searches() const { return exact_searches_; }  // calls answered by an exact search instead
   std::size_t cached_candidates() const { return candidates_.size(); }
 
  private:
@@ -49,6 +56,9 @@ class IntersectingTriangleTracker {
   Eigen::Matrix3Xd reference_;  // the vertices the candidates were found on
   std::vector<std::pair<int64_t, int64_t>> candidates_;
   int64_t rebuilds_ = 0;
+  int64_t exact_searches_ = 0;
+  int64_t reuses_ = 0;        // calls served by the current candidates
+  int64_t exact_streak_ = 0;  // exact searches since the last candidate search
 };
 
 }  // namespace genzi::lift

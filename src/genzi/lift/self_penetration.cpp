@@ -215,6 +215,8 @@ SelfCollisions SelfCollisionDetector::detect(const at::Tensor& vertices) {
 
 int64_t SelfCollisionDetector::rebuilds() const { return tracker_->rebuilds(); }
 
+int64_t SelfCollisionDetector::exact_searches() const { return tracker_->exact_searches(); }
+
 std::size_t SelfCollisionDetector::cached_candidates() const { return tracker_->cached_candidates(); }
 
 at::Tensor self_penetration_energy(const at::Tensor& vertices, const at::Tensor& faces, const at::Tensor& pairs,

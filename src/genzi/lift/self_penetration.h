@@ -67,7 +67,8 @@ class SelfCollisionDetector {
   SelfCollisionDetector& operator=(const SelfCollisionDetector&) = delete;
 
   SelfCollisions detect(const at::Tensor& vertices);
-  int64_t rebuilds() const;              // how often the candidates were searched afresh
+  int64_t rebuilds() const;              // how often candidates were searched for (to reuse)
+  int64_t exact_searches() const;        // calls answered by an exact search, keeping no candidates
   std::size_t cached_candidates() const;  // candidate pairs kept for reuse
 
  private:
