@@ -71,6 +71,7 @@ std::size_t cell_hash(const Cell& c) {
 // The box is copied in: a cell's entries are then one contiguous run for the pair loop.
 struct Entry {
   Cell cell;
+  Cell lower_cell;  // the cell of the box's lower corner
   int32_t index;
   Box box;
 };
@@ -157,7 +158,7 @@ BoxPairs overlapping_box_pairs(std::span<const Box> boxes, const BoxPairTest& ke
     const Cell lo = grid.cell(b.lower), hi = grid.cell(b.upper);
     for (int32_t x = lo[0]; x <= hi[0]; ++x)
       for (int32_t y = lo[1]; y <= hi[1]; ++y)
-        for (int32_t z = lo[2]; z <= hi[2]; ++z) entries.push_back({{x, y, z}, i, b});
+        for (int32_t z = lo[2]; z <= hi[2]; ++z) entries.push_back({{x, y, z}, lo, i, b});
   }
 
   // Counting sort of the entries into hash buckets; a bucket may mix cells, so pairs compare cells too.
@@ -183,9 +184,11 @@ BoxPairs overlapping_box_pairs(std::span<const Box> boxes, const BoxPairTest& ke
           const Entry& p = sorted[i];
           const Entry& q = sorted[j];
           if (!same_cell(p.cell, q.cell) || !overlap(p.box, q.box)) continue;
-          float corner[3];
-          for (int d = 0; d < 3; ++d) corner[d] = std::max(p.box.lower[d], q.box.lower[d]);
-          if (!same_cell(grid.cell(corner), p.cell)) continue;
+          // The cell of the intersection's lower corner: Grid::cell is monotone on each axis, so it is the larger
+          // of the two boxes' lower-corner cells, with no floating point here.
+          const Cell corner = {std::max(p.lower_cell[0], q.lower_cell[0]), std::max(p.lower_cell[1], q.lower_cell[1]),
+                               std::max(p.lower_cell[2], q.lower_cell[2])};
+          if (!same_cell(corner, p.cell)) continue;
           local.consider(p.index, q.index, keep);
         }
       }
