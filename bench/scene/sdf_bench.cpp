@@ -1,13 +1,16 @@
 // RayIndex and SDF build on a 1 M-triangle furnished room: the default 4 x 4 x 3 m box at 2 cm (201 x 201 x 151
 // nodes). Peak RSS (getrusage) is reported as a counter; it is the process peak, so run one benchmark per process
-// (--benchmark_filter) for a clean figure.
+// (--benchmark_filter) for a clean figure. Also the fit's differentiable SDF sampling (SdfTensor) of a body's
+// vertices, forward and backward.
 #include <benchmark/benchmark.h>
+#include <torch/torch.h>
 
 #include "process_usage.h"
 
 #include "genzi/core/log.h"
 #include "genzi/scene/ray_index.h"
 #include "genzi/scene/sdf_build.h"
+#include "genzi/scene/sdf_torch.h"
 #include "procedural_scene.h"
 
 namespace {
@@ -44,5 +47,28 @@ void BM_SdfBuild(benchmark::State& state) {
   state.counters["peak_rss_MiB"] = genzi::bench::peak_rss_mib();
 }
 BENCHMARK(BM_SdfBuild)->Arg(1)->Arg(0)->ArgName("signed")->Unit(benchmark::kMillisecond)->Iterations(1);
+
+// The fit's scene terms sample the SDF at every vertex each step: SMPL-X's 10,475 vertices (the argument), a grid
+// of the default size with smooth values, points inside it; value and gradient with respect to the points.
+void BM_SdfSampleBackward(benchmark::State& state) {
+  genzi::scene::SdfGrid grid;
+  grid.min = {0, 0, 0};
+  grid.max = {4, 4, 3};
+  grid.dim_x = 201, grid.dim_y = 201, grid.dim_z = 151;
+  grid.values.resize(grid.num_voxels());
+  for (int x = 0; x < grid.dim_x; ++x)
+    for (int y = 0; y < grid.dim_y; ++y)
+      for (int z = 0; z < grid.dim_z; ++z) grid.values[grid.index(x, y, z)] = 0.02f * float(z) - 0.5f + 0.001f * float(x % 7);
+  const genzi::scene::SdfTensor sdf(grid, torch::kCPU);
+  torch::manual_seed(0);
+  const at::Tensor points = (torch::rand({state.range(0), 3}) * torch::tensor({4.0f, 4.0f, 3.0f})).requires_grad_(true);
+  for (auto _ : state) {
+    const at::Tensor value = sdf.sample(points);
+    value.square().sum().backward();
+    points.mutable_grad() = at::Tensor();
+  }
+  state.counters["points"] = static_cast<double>(state.range(0));
+}
+BENCHMARK(BM_SdfSampleBackward)->Arg(10475)->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -1,6 +1,8 @@
 #include "genzi/scene/sdf_torch.h"
 
 #include <ATen/ATen.h>
+#include <ATen/Parallel.h>
+#include <torch/csrc/autograd/custom_function.h>
 
 #include <string>
 
@@ -19,14 +21,47 @@ std::string shape_text(const at::Tensor& t) {
   return out;
 }
 
+// The CPU sampler per point: the values, with the gradients kept for the backward pass (a product with them).
+struct CpuSampler : torch::autograd::Function<CpuSampler> {
+  // points: [M, 3] float32, contiguous, on the CPU.
+  static at::Tensor forward(torch::autograd::AutogradContext* ctx, const at::Tensor& points, const SdfGrid* grid) {
+    const int64_t count = points.size(0);
+    at::Tensor values = at::empty({count}, points.options());
+    at::Tensor gradients = at::empty({count, 3}, points.options());
+    const float* p = points.data_ptr<float>();
+    float* v = values.data_ptr<float>();
+    float* g = gradients.data_ptr<float>();
+    at::parallel_for(0, count, 2048, [&](int64_t begin, int64_t end) {
+      for (int64_t i = begin; i < end; ++i) {
+        const SdfSample s = sample_with_gradient(*grid, Eigen::Vector3f(p[3 * i], p[3 * i + 1], p[3 * i + 2]));
+        v[i] = s.value;
+        for (int k = 0; k < 3; ++k) g[3 * i + k] = s.gradient[k];
+      }
+    });
+    ctx->save_for_backward({gradients});
+    return values;
+  }
+
+  static torch::autograd::variable_list backward(torch::autograd::AutogradContext* ctx,
+                                                 torch::autograd::variable_list grad_values) {
+    const at::Tensor gradients = ctx->get_saved_variables()[0];
+    return {grad_values[0].unsqueeze(1) * gradients, at::Tensor()};
+  }
+};
+
 }  // namespace
 
 SdfTensor::SdfTensor(const SdfGrid& grid, c10::Device device) {
   validate(grid, "SDF grid");
   dims_ = {grid.dim_x, grid.dim_y, grid.dim_z};
   const auto cpu_float = at::TensorOptions().dtype(at::kFloat);
-  values_ = at::from_blob(const_cast<float*>(grid.values.data()), {dims_[0], dims_[1], dims_[2]}, cpu_float)
-                .to(device, /*non_blocking=*/false, /*copy=*/true);
+  if (device.is_cpu()) {
+    cpu_grid_ = std::make_shared<const SdfGrid>(grid);
+    values_ = at::from_blob(const_cast<float*>(cpu_grid_->values.data()), {dims_[0], dims_[1], dims_[2]}, cpu_float);
+  } else {
+    values_ = at::from_blob(const_cast<float*>(grid.values.data()), {dims_[0], dims_[1], dims_[2]}, cpu_float)
+                  .to(device, /*non_blocking=*/false, /*copy=*/true);
+  }
   // The CPU sampler rounds min and max to float first and subtracts in float: the same here.
   const float min[3] = {static_cast<float>(grid.min.x()), static_cast<float>(grid.min.y()),
                         static_cast<float>(grid.min.z())};
@@ -57,6 +92,8 @@ at::Tensor SdfTensor::sample(const at::Tensor& points) const {
                 {.field = "points", .value = points.device().str(), .expected = values_.device().str()});
   }
   const at::Tensor p = points.to(at::kFloat).reshape({-1, 3});  // [M, 3]
+  std::vector<std::int64_t> shape(points.sizes().begin(), points.sizes().end() - 1);
+  if (cpu_grid_) return CpuSampler::apply(p.contiguous(), cpu_grid_.get()).reshape(shape);
   const at::Tensor u = (p - min_) / extent_ * last_;             // [M, 3] continuous node coordinates
   // Border padding; clamp passes the gradient where min <= u <= max and blocks it outside, like the CPU sampler.
   const at::Tensor clamped = at::clamp(u, at::zeros_like(last_), last_);
@@ -79,7 +116,6 @@ at::Tensor SdfTensor::sample(const at::Tensor& points) const {
       }
     }
   }
-  std::vector<std::int64_t> shape(points.sizes().begin(), points.sizes().end() - 1);
   return out.reshape(shape);
 }
 

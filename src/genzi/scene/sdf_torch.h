@@ -2,13 +2,17 @@
 // Differentiable SDF sampling with libtorch: the same arithmetic as the CPU sampler (sdf.h, reference-spec
 // §7.2), written with tensor ops so autograd gives d value / d point. Works on any device the values live on.
 //
-// Implemented as an explicit trilinear gather rather than at::grid_sampler: the CPU sampler's float32 operation
-// order can be mirrored exactly, it needs no [z, y, x] coordinate swap, and its clamp (border padding) gives the
-// same zero gradient along clamped axes.
+// On the CPU each point goes through the CPU sampler itself (sample_with_gradient: value and gradient in one
+// pass, on ATen's threads) inside one autograd node: as some 60 tensor ops over SMPL-X's 10,475 vertices, forward
+// and backward took 4.6 ms a fit step (genzi_scene_bench BM_SdfSampleBackward). On other devices it is an explicit
+// trilinear gather rather than at::grid_sampler: the CPU sampler's float32 operation order can be mirrored
+// exactly, it needs no [z, y, x] coordinate swap, and its clamp (border padding) gives the same zero gradient
+// along clamped axes.
 #include <ATen/core/Tensor.h>
 #include <c10/core/Device.h>
 
 #include <array>
+#include <memory>
 
 #include "genzi/scene/sdf.h"
 
@@ -27,6 +31,7 @@ class SdfTensor {
   const at::Tensor& values() const { return values_; }  // [dim_x, dim_y, dim_z] float32
 
  private:
+  std::shared_ptr<const SdfGrid> cpu_grid_;  // on the CPU: the grid the sampler reads (values_ views its values)
   at::Tensor values_;
   at::Tensor min_;     // [3] float32
   at::Tensor extent_;  // [3] max - min, float32
