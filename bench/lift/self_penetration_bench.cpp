@@ -104,6 +104,7 @@ void BM_DetectMoved(benchmark::State& state) {
     benchmark::DoNotOptimize(found.pairs.data_ptr());
   }
   report(state, found);
+  state.SetLabel(std::string("walk from rest to arm_through_torso") + (state.range(1) == 0 ? ", stand-in" : ", full size"));
   state.counters["rebuilds_per_call"] = static_cast<double>(detector.rebuilds()) / static_cast<double>(calls);
   state.counters["exact_per_call"] = static_cast<double>(detector.exact_searches()) / static_cast<double>(calls);
 }

@@ -35,7 +35,7 @@ TEST(IntersectingTriangleTracker, ExactSearchesReplaceUnusedCandidatesAndFindThe
   };
   check(0, "first call");
   EXPECT_EQ(tracker.rebuilds(), 1);
-  // Each call moves the third triangle by more than 2 cm, beyond the margin, so the candidates just found go unused.
+  // Each call moves the third triangle by about 1 m, beyond the margin, so the candidates just found go unused.
   const int exact = static_cast<int>(IntersectingTriangleTracker::kExactSearchesBeforeRetry);
   for (int i = 1; i <= exact; ++i) check(i, "moved");
   EXPECT_EQ(tracker.rebuilds(), 1);

@@ -367,7 +367,7 @@ TEST_F(StandinSelfPenetration, DetectorMatchesFreshSearchAndReusesCandidates) {
     const SelfCollisions reused = detector.detect(moved);
     ASSERT_TRUE(torch::equal(fresh.pairs, reused.pairs)) << "step " << i;
   }
-  EXPECT_LT(detector.rebuilds(), steps / 2);
+  EXPECT_LT(detector.rebuilds() + detector.exact_searches(), steps / 2);  // most calls reused
   const int64_t before = detector.rebuilds() + detector.exact_searches();
   detector.detect(vertices_of(body_pose({})));
   EXPECT_EQ(detector.rebuilds() + detector.exact_searches(), before + 1);

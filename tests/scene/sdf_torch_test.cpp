@@ -3,7 +3,10 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include <cmath>
+#include <limits>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "genzi/core/error.h"
@@ -26,9 +29,18 @@ SdfGrid random_grid(unsigned seed) {
   return grid;
 }
 
-std::vector<c10::Device> devices() {
-  std::vector<c10::Device> out{c10::Device(c10::kCPU)};
-  if (torch::cuda::is_available()) out.emplace_back(c10::kCUDA, 0);
+// Each way sample() computes: the CPU sampler, and the tensor ops of the other devices (on the CPU too).
+struct SamplerSetup {
+  c10::Device device;
+  SdfSampling sampling;
+  std::string name() const {
+    return device.str() + (sampling == SdfSampling::tensor_ops ? " tensor ops" : " automatic");
+  }
+};
+
+std::vector<SamplerSetup> setups() {
+  std::vector<SamplerSetup> out{{c10::Device(c10::kCPU), SdfSampling::automatic}, {c10::Device(c10::kCPU), SdfSampling::tensor_ops}};
+  if (torch::cuda::is_available()) out.push_back({c10::Device(c10::kCUDA, 0), SdfSampling::automatic});
   return out;
 }
 
@@ -47,10 +59,11 @@ torch::Tensor test_points(const SdfGrid& grid, int n, unsigned seed) {
 TEST(SdfTorch, ValuesAndGradientsMatchTheCpuSamplerOnEveryDevice) {
   const SdfGrid grid = random_grid(5);
   const torch::Tensor cpu_points = test_points(grid, 400, 6);
-  for (const c10::Device device : devices()) {
-    SCOPED_TRACE(device.str());
-    const SdfTensor sdf(grid, device);
-    const torch::Tensor points = cpu_points.to(device).requires_grad_(true);
+  for (const SamplerSetup& setup : setups()) {
+    SCOPED_TRACE(setup.name());
+    const c10::Device device = setup.device;
+    const SdfTensor sdf(grid, device, setup.sampling);
+    const torch::Tensor points = cpu_points.to(device).clone().requires_grad_(true);  // a fresh leaf per setup
     const torch::Tensor values = sdf.sample(points);
     ASSERT_EQ(values.sizes(), torch::IntArrayRef({400}));
     values.sum().backward();
@@ -87,9 +100,13 @@ TEST(SdfTorch, ValuesAndGradientsMatchTheCpuSamplerOnEveryDevice) {
   }
 }
 
-TEST(SdfTorch, GradientMatchesFiniteDifferencesAndBatchesKeepTheirShape) {
+class SdfTorchOnTheCpu : public testing::TestWithParam<SdfSampling> {};
+
+INSTANTIATE_TEST_SUITE_P(BothWays, SdfTorchOnTheCpu, testing::Values(SdfSampling::automatic, SdfSampling::tensor_ops));
+
+TEST_P(SdfTorchOnTheCpu, GradientMatchesFiniteDifferencesAndBatchesKeepTheirShape) {
   const SdfGrid grid = random_grid(8);
-  const SdfTensor sdf(grid, c10::Device(c10::kCPU));
+  const SdfTensor sdf(grid, c10::Device(c10::kCPU), GetParam());
   // Inside the box only: finite differences across the clamp border would see the kink.
   torch::Tensor inside = torch::rand({200, 3}, torch::TensorOptions().dtype(torch::kDouble));
   for (int c = 0; c < 3; ++c) inside.select(1, c).mul_(grid.max[c] - grid.min[c]).add_(grid.min[c]);
@@ -122,7 +139,34 @@ TEST(SdfTorch, GradientMatchesFiniteDifferencesAndBatchesKeepTheirShape) {
   EXPECT_THROW(sdf.sample(torch::Tensor()), Error);
   SdfGrid broken = grid;
   broken.values.resize(3);
-  EXPECT_THROW(SdfTensor(broken, c10::Device(c10::kCPU)), Error);
+  EXPECT_THROW(SdfTensor(broken, c10::Device(c10::kCPU), GetParam()), Error);
+}
+
+// A clamped axis passes exactly 0 back even when inf flows in (a clamp's backward does), and the grid's values
+// outlive the sampler that handed them out.
+TEST_P(SdfTorchOnTheCpu, ClampedAxesStopInfiniteGradientsAndValuesOutliveTheSampler) {
+  const SdfGrid grid = random_grid(3);
+  at::Tensor values;
+  {
+    const SdfTensor sdf(grid, c10::Device(c10::kCPU), GetParam());
+    const torch::Tensor points = torch::tensor({{-5.0f, 0.8f, -0.4f}}).requires_grad_(true);  // x far below min
+    const torch::Tensor value = sdf.sample(points);
+    value.backward(torch::full({1}, std::numeric_limits<float>::infinity()));
+    EXPECT_EQ(points.grad()[0][0].item<float>(), 0.f);
+    values = sdf.values();
+  }
+  EXPECT_EQ(values.numel(), static_cast<int64_t>(grid.values.size()));
+  EXPECT_EQ(values.reshape({-1})[17].item<float>(), grid.values[17]);
+}
+
+TEST(SdfTorch, TheCpuSamplerRefusesSecondDerivatives) {
+  const SdfGrid grid = random_grid(4);
+  const SdfTensor sdf(grid, c10::Device(c10::kCPU));
+  const torch::Tensor points = torch::tensor({{0.1f, 0.8f, -0.4f}}).requires_grad_(true);
+  const torch::Tensor value = sdf.sample(points).sum();
+  EXPECT_THROW(torch::autograd::grad({value}, {points}, {}, /*retain_graph=*/true, /*create_graph=*/true), Error);
+  const torch::Tensor first = torch::autograd::grad({value}, {points})[0];
+  EXPECT_TRUE(torch::isfinite(first).all().item<bool>());
 }
 
 }  // namespace

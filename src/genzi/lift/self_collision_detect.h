@@ -37,8 +37,9 @@ TriangleCollisions find_intersecting_triangles(std::span<const Eigen::Vector3d> 
 // find_intersecting_triangles finds; `candidates` counts the box-overlapping candidates.
 // When the body moves faster than the margin (a fit's hands move millimetres a step), candidates found with
 // inflated boxes are thrown away unused, and such a search costs more than an exact one. So after a candidate set
-// that was never reused, calls that cannot reuse search exactly (find_intersecting_triangles) and keep no
-// candidates, until kExactSearchesBeforeRetry of them in a row; then candidates are searched for again.
+// that was never reused, calls that cannot reuse search exactly (find_intersecting_triangles), leaving that
+// candidate set and its reference mesh as they are, until kExactSearchesBeforeRetry of them in a row; then
+// candidates are searched for again.
 class IntersectingTriangleTracker {
  public:
   static constexpr int64_t kExactSearchesBeforeRetry = 8;

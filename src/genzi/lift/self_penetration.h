@@ -68,7 +68,7 @@ class SelfCollisionDetector {
 
   SelfCollisions detect(const at::Tensor& vertices);
   int64_t rebuilds() const;              // how often candidates were searched for (to reuse)
-  int64_t exact_searches() const;        // calls answered by an exact search, keeping no candidates
+  int64_t exact_searches() const;        // calls answered by an exact search (the candidates left as they were)
   std::size_t cached_candidates() const;  // candidate pairs kept for reuse
 
  private:

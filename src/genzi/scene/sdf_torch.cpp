@@ -44,20 +44,27 @@ struct CpuSampler : torch::autograd::Function<CpuSampler> {
 
   static torch::autograd::variable_list backward(torch::autograd::AutogradContext* ctx,
                                                  torch::autograd::variable_list grad_values) {
+    // The saved gradients are constants to autograd: a graph of this backward would give wrong second derivatives.
+    require(!at::GradMode::is_enabled(), "second derivatives of the SDF sampler are not available on the CPU",
+            {.field = "create_graph", .value = "true", .expected = "false"});
     const at::Tensor gradients = ctx->get_saved_variables()[0];
-    return {grad_values[0].unsqueeze(1) * gradients, at::Tensor()};
+    // Exactly 0 along clamped axes whatever flows in (inf or NaN too), as a clamp's backward gives.
+    return {at::where(gradients == 0, at::zeros({}, gradients.options()), grad_values[0].unsqueeze(1) * gradients),
+            at::Tensor()};
   }
 };
 
 }  // namespace
 
-SdfTensor::SdfTensor(const SdfGrid& grid, c10::Device device) {
+SdfTensor::SdfTensor(const SdfGrid& grid, c10::Device device, SdfSampling sampling) {
   validate(grid, "SDF grid");
   dims_ = {grid.dim_x, grid.dim_y, grid.dim_z};
   const auto cpu_float = at::TensorOptions().dtype(at::kFloat);
-  if (device.is_cpu()) {
+  if (device.is_cpu() && sampling == SdfSampling::automatic) {
     cpu_grid_ = std::make_shared<const SdfGrid>(grid);
-    values_ = at::from_blob(const_cast<float*>(cpu_grid_->values.data()), {dims_[0], dims_[1], dims_[2]}, cpu_float);
+    // The view keeps the grid alive, so values() may outlive this object.
+    values_ = at::from_blob(const_cast<float*>(cpu_grid_->values.data()), {dims_[0], dims_[1], dims_[2]},
+                            [keep = cpu_grid_](void*) {}, cpu_float);
   } else {
     values_ = at::from_blob(const_cast<float*>(grid.values.data()), {dims_[0], dims_[1], dims_[2]}, cpu_float)
                   .to(device, /*non_blocking=*/false, /*copy=*/true);

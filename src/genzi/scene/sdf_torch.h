@@ -18,20 +18,25 @@
 
 namespace genzi::scene {
 
+// How sample() computes: the CPU sampler per point where the grid lives on the CPU, tensor ops elsewhere.
+// tensor_ops on the CPU exists so that the other devices' arithmetic is tested on machines without them.
+enum class SdfSampling { automatic, tensor_ops };
+
 class SdfTensor {
  public:
   // Copies the grid's values to `device` (validated first: genzi::Error on a malformed grid).
-  SdfTensor(const SdfGrid& grid, c10::Device device);
+  SdfTensor(const SdfGrid& grid, c10::Device device, SdfSampling sampling = SdfSampling::automatic);
 
   // points: [N, 3] or [B, N, 3], any floating dtype (computed in float32), on device(); result: [N] or [B, N]
-  // float32, differentiable with respect to points. genzi::Error on a wrong shape, dtype or device.
+  // float32, differentiable with respect to points (first derivatives only: the CPU sampler's backward refuses
+  // create_graph with a genzi::Error). genzi::Error on a wrong shape, dtype or device.
   at::Tensor sample(const at::Tensor& points) const;
 
   c10::Device device() const;
   const at::Tensor& values() const { return values_; }  // [dim_x, dim_y, dim_z] float32
 
  private:
-  std::shared_ptr<const SdfGrid> cpu_grid_;  // on the CPU: the grid the sampler reads (values_ views its values)
+  std::shared_ptr<const SdfGrid> cpu_grid_;  // set when the CPU sampler runs: the grid it reads (values_ views it)
   at::Tensor values_;
   at::Tensor min_;     // [3] float32
   at::Tensor extent_;  // [3] max - min, float32
