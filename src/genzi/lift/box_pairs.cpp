@@ -16,6 +16,7 @@
 #include <cstddef>
 #include <limits>
 #include <string>
+#include <tuple>
 
 #include "genzi/core/error.h"
 
@@ -179,11 +180,19 @@ BoxPairs overlapping_box_pairs(std::span<const Box> boxes, const BoxPairTest& ke
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, num_buckets, 1024), [&](const auto& range) {
     Found& local = found.local();
     for (std::size_t k = range.begin(); k != range.end(); ++k) {
+      // A sweep along x in each cell: the bucket's entries by cell, then by lower x, so the partners of an entry
+      // are the run after it up to the first that starts past its upper x.
+      const auto first = sorted.begin() + std::ptrdiff_t(starts[k]), last = sorted.begin() + std::ptrdiff_t(starts[k + 1]);
+      std::sort(first, last, [](const Entry& a, const Entry& b) {
+        return std::tie(a.cell[0], a.cell[1], a.cell[2], a.box.lower[0]) <
+               std::tie(b.cell[0], b.cell[1], b.cell[2], b.box.lower[0]);
+      });
       for (std::size_t i = starts[k]; i < starts[k + 1]; ++i) {
+        const Entry& p = sorted[i];
         for (std::size_t j = i + 1; j < starts[k + 1]; ++j) {
-          const Entry& p = sorted[i];
           const Entry& q = sorted[j];
-          if (!same_cell(p.cell, q.cell) || !overlap(p.box, q.box)) continue;
+          if (!same_cell(p.cell, q.cell) || q.box.lower[0] > p.box.upper[0]) break;
+          if (!overlap(p.box, q.box)) continue;
           // The cell of the intersection's lower corner: Grid::cell is monotone on each axis, so it is the larger
           // of the two boxes' lower-corner cells, with no floating point here.
           const Cell corner = {std::max(p.lower_cell[0], q.lower_cell[0]), std::max(p.lower_cell[1], q.lower_cell[1]),
