@@ -38,6 +38,12 @@ Box bounding_box(const Triangle& t, double inflate) {
   return box;
 }
 
+std::vector<Box> bounding_boxes(std::span<const Triangle> triangles, double inflate) {
+  std::vector<Box> boxes(triangles.size());
+  for (std::size_t f = 0; f < triangles.size(); ++f) boxes[f] = bounding_box(triangles[f], inflate);
+  return boxes;
+}
+
 std::vector<Triangle> gather_triangles(std::span<const Eigen::Vector3d> vertices,
                                        std::span<const std::array<int64_t, 3>> faces) {
   std::vector<Triangle> triangles(faces.size());
@@ -81,8 +87,7 @@ bool share_index(const std::array<int64_t, 3>& a, const std::array<int64_t, 3>& 
 // the tracker's candidates hold).
 TriangleCollisions search_exactly(std::span<const Triangle> triangles, std::span<const std::array<int64_t, 3>> faces,
                                   int64_t capacity, const CollisionFilter& filter, bool distinct_only) {
-  std::vector<Box> boxes(triangles.size());
-  for (std::size_t f = 0; f < triangles.size(); ++f) boxes[f] = bounding_box(triangles[f], 0.0);
+  const std::vector<Box> boxes = bounding_boxes(triangles, 0.0);
   std::atomic<int64_t> distinct{0};
   const BoxPairTest keep = [&](int64_t a, int64_t b) {
     // Most box-overlapping pairs are mesh neighbours: a shared index settles them before the coordinates.
@@ -132,19 +137,18 @@ TriangleCollisions IntersectingTriangleTracker::find(std::span<const Eigen::Vect
     valid = (aligned - reference_).colwise().norm().maxCoeff() <= margin_;
   }
   if (valid) {
-    ++reuses_;
-  } else if (reference_.cols() == n && reuses_ == 0 && exact_streak_ < kExactSearchesBeforeRetry) {
+    reused_ = true;
+  } else if (reference_.cols() == n && !reused_ && exact_streak_ < kExactSearchesBeforeRetry) {
     // The last candidates were never reused: the body moves faster than the margin, and an exact search is
     // cheaper than a search with inflated boxes whose candidates would be thrown away again. Same pairs.
     ++exact_searches_;
     ++exact_streak_;
     return search_exactly(triangles, faces_, capacity, filter, true);
   } else {
-    reuses_ = 0;
+    reused_ = false;
     exact_streak_ = 0;
     reference_ = current;
-    std::vector<Box> boxes(triangles.size());
-    for (std::size_t f = 0; f < triangles.size(); ++f) boxes[f] = bounding_box(triangles[f], margin_);
+    const std::vector<Box> boxes = bounding_boxes(triangles, margin_);
     // Faces that share a vertex index always share that vertex's coordinates: never a collision.
     const BoxPairTest distinct = [&](int64_t a, int64_t b) {
       return !share_index(faces_[static_cast<std::size_t>(a)], faces_[static_cast<std::size_t>(b)]);
@@ -153,8 +157,7 @@ TriangleCollisions IntersectingTriangleTracker::find(std::span<const Eigen::Vect
     ++rebuilds_;
   }
 
-  std::vector<Box> boxes(triangles.size());
-  for (std::size_t f = 0; f < triangles.size(); ++f) boxes[f] = bounding_box(triangles[f], 0.0);
+  const std::vector<Box> boxes = bounding_boxes(triangles, 0.0);
   // Tested on TBB's threads into one verdict per candidate, then gathered in the candidates' (sorted) order.
   enum Verdict : char { apart, overlapping, intersecting };
   std::vector<char> verdicts(candidates_.size(), apart);

@@ -58,7 +58,7 @@ class IntersectingTriangleTracker {
   std::vector<std::pair<int64_t, int64_t>> candidates_;
   int64_t rebuilds_ = 0;
   int64_t exact_searches_ = 0;
-  int64_t reuses_ = 0;        // calls served by the current candidates
+  bool reused_ = false;       // whether a call was served by the current candidates
   int64_t exact_streak_ = 0;  // exact searches since the last candidate search
 };
 
