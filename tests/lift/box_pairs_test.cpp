@@ -1,5 +1,7 @@
 #include "genzi/lift/box_pairs.h"
 
+#include "genzi/core/error.h"
+
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
@@ -120,6 +122,45 @@ TEST(BoxPairs, TheFilterSeesEachOverlappingPairOnceAndDecides) {
   EXPECT_EQ(calls.load(), found.overlapping);
   EXPECT_THROW(overlapping_box_pairs(boxes, [](int64_t, int64_t) -> bool { throw std::runtime_error("keep"); }),
                std::runtime_error);
+}
+
+TEST(BoxPairs, PairsSharingAnIdAreCountedAndGoNoFurther) {
+  // Small boxes plus one that spans them all (tested against every box, outside the grid).
+  std::vector<Box> boxes = small_boxes(8, 3000);
+  boxes.push_back({{-1, -1, -1}, {2, 2, 2}});
+  std::vector<BoxIds> ids(boxes.size());
+  for (std::size_t i = 0; i < boxes.size(); ++i) {
+    const auto v = static_cast<int32_t>(i);
+    ids[i] = {v % 50, 100 + v % 7, 1000 + v};  // shared with the boxes 50 apart and those 7 apart
+  }
+  const auto share = [&](int64_t a, int64_t b) {
+    for (int32_t i : ids[std::size_t(a)])
+      for (int32_t j : ids[std::size_t(b)])
+        if (i == j) return true;
+    return false;
+  };
+  std::atomic<int64_t> calls{0}, shared_calls{0};
+  const BoxPairs found = overlapping_box_pairs(
+      boxes,
+      [&](int64_t a, int64_t b) {
+        ++calls;
+        if (share(a, b)) ++shared_calls;
+        return true;
+      },
+      ids);
+  const Pairs all = brute_force(boxes);
+  Pairs expected;
+  for (const auto& p : all)
+    if (!share(p.first, p.second)) expected.push_back(p);
+  ASSERT_GT(all.size(), expected.size());
+  EXPECT_EQ(found.pairs, expected);
+  EXPECT_EQ(found.overlapping, int64_t(all.size()));
+  EXPECT_EQ(found.sharing_ids, int64_t(all.size() - expected.size()));
+  EXPECT_EQ(calls.load(), int64_t(expected.size()));
+  EXPECT_EQ(shared_calls.load(), 0);
+  EXPECT_EQ(overlapping_box_pairs(boxes).sharing_ids, 0);
+  ids.pop_back();
+  EXPECT_THROW(overlapping_box_pairs(boxes, {}, ids), Error);
 }
 
 TEST(BoxPairs, SameResultOnOneThreadAndOnMany) {

@@ -69,12 +69,20 @@ std::size_t cell_hash(const Cell& c) {
   return std::size_t(h * 0x9E3779B97F4A7C15ull);
 }
 
-// The box is copied in: a cell's entries are then one contiguous run for the pair loop.
+bool share_id(const BoxIds& a, const BoxIds& b) {
+  for (int32_t i : a)
+    for (int32_t j : b)
+      if (i == j) return true;
+  return false;
+}
+
+// The box and its ids are copied in: a cell's entries are then one contiguous run for the pair loop.
 struct Entry {
   Cell cell;
   Cell lower_cell;  // the cell of the box's lower corner
   int32_t index;
   Box box;
+  BoxIds ids;
 };
 
 double median(std::vector<double>& values) {
@@ -124,9 +132,14 @@ Layout lay_out(std::span<const Box> boxes, const std::vector<int32_t>& live) {
 struct Found {
   std::vector<std::pair<int64_t, int64_t>> pairs;
   int64_t overlapping = 0;
+  int64_t sharing_ids = 0;
 
-  void consider(int64_t a, int64_t b, const BoxPairTest& keep) {
+  void consider(int64_t a, int64_t b, bool shared, const BoxPairTest& keep) {
     ++overlapping;
+    if (shared) {
+      ++sharing_ids;
+      return;
+    }
     if (a > b) std::swap(a, b);
     if (!keep || keep(a, b)) pairs.emplace_back(a, b);
   }
@@ -141,9 +154,13 @@ bool overlap(const Box& a, const Box& b) {
   return true;
 }
 
-BoxPairs overlapping_box_pairs(std::span<const Box> boxes, const BoxPairTest& keep) {
+BoxPairs overlapping_box_pairs(std::span<const Box> boxes, const BoxPairTest& keep, std::span<const BoxIds> ids) {
   require(boxes.size() < std::size_t(std::numeric_limits<int32_t>::max()), "too many boxes for the collision grid",
           {.field = "boxes", .value = std::to_string(boxes.size()), .expected = "< 2^31"});
+  require(ids.empty() || ids.size() == boxes.size(), "the box ids do not match the boxes",
+          {.field = "ids", .value = std::to_string(ids.size()), .expected = std::to_string(boxes.size()) + " or none"});
+  // Without ids every box gets its own, so no pair shares any.
+  const auto ids_of = [&](int32_t i) { return ids.empty() ? BoxIds{-1 - i, -1 - i, -1 - i} : ids[std::size_t(i)]; };
   BoxPairs result;
   std::vector<int32_t> live;
   live.reserve(boxes.size());
@@ -159,7 +176,7 @@ BoxPairs overlapping_box_pairs(std::span<const Box> boxes, const BoxPairTest& ke
     const Cell lo = grid.cell(b.lower), hi = grid.cell(b.upper);
     for (int32_t x = lo[0]; x <= hi[0]; ++x)
       for (int32_t y = lo[1]; y <= hi[1]; ++y)
-        for (int32_t z = lo[2]; z <= hi[2]; ++z) entries.push_back({{x, y, z}, lo, i, b});
+        for (int32_t z = lo[2]; z <= hi[2]; ++z) entries.push_back({{x, y, z}, lo, i, b, ids_of(i)});
   }
 
   // Counting sort of the entries into hash buckets; a bucket may mix cells, so pairs compare cells too.
@@ -198,7 +215,7 @@ BoxPairs overlapping_box_pairs(std::span<const Box> boxes, const BoxPairTest& ke
           const Cell corner = {std::max(p.lower_cell[0], q.lower_cell[0]), std::max(p.lower_cell[1], q.lower_cell[1]),
                                std::max(p.lower_cell[2], q.lower_cell[2])};
           if (!same_cell(corner, p.cell)) continue;
-          local.consider(p.index, q.index, keep);
+          local.consider(p.index, q.index, share_id(p.ids, q.ids), keep);
         }
       }
     }
@@ -211,13 +228,14 @@ BoxPairs overlapping_box_pairs(std::span<const Box> boxes, const BoxPairTest& ke
       const Box& box_a = boxes[std::size_t(a)];
       for (int32_t b : live) {
         if (b == a || (b < a && layout.is_large[std::size_t(b)])) continue;
-        if (overlap(box_a, boxes[std::size_t(b)])) local.consider(a, b, keep);
+        if (overlap(box_a, boxes[std::size_t(b)])) local.consider(a, b, share_id(ids_of(a), ids_of(b)), keep);
       }
     }
   });
   for (Found& f : found) {
     result.pairs.insert(result.pairs.end(), f.pairs.begin(), f.pairs.end());
     result.overlapping += f.overlapping;
+    result.sharing_ids += f.sharing_ids;
   }
   std::sort(result.pairs.begin(), result.pairs.end());
   return result;

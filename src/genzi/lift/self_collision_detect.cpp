@@ -6,7 +6,6 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -76,32 +75,30 @@ void require_capacity(int64_t capacity) {
           {.field = "capacity", .value = std::to_string(capacity), .expected = ">= 0"});
 }
 
-bool share_index(const std::array<int64_t, 3>& a, const std::array<int64_t, 3>& b) {
-  for (int64_t i : a)
-    for (int64_t j : b)
-      if (i == j) return true;
-  return false;
+// The faces' vertex indices as the box search's ids (gather_triangles has checked them against the vertices).
+std::vector<BoxIds> vertex_ids(std::span<const std::array<int64_t, 3>> faces) {
+  std::vector<BoxIds> ids(faces.size());
+  for (std::size_t f = 0; f < faces.size(); ++f)
+    for (std::size_t k = 0; k < 3; ++k) ids[f][k] = static_cast<int32_t>(faces[f][k]);
+  return ids;
 }
 
-// `candidates` counts the box-overlapping pairs, or with `distinct_only` those that share no vertex index (what
-// the tracker's candidates hold).
-TriangleCollisions search_exactly(std::span<const Triangle> triangles, std::span<const std::array<int64_t, 3>> faces,
-                                  int64_t capacity, const CollisionFilter& filter, bool distinct_only) {
+// Faces that share a vertex index always share that vertex's coordinates: never a collision, and nearly all of
+// the box-overlapping pairs, so the box search settles them by their ids. `candidates` counts the box-overlapping
+// pairs, or with `distinct_only` those that share no vertex index (what the tracker's candidates hold).
+TriangleCollisions search_exactly(std::span<const Triangle> triangles, std::span<const BoxIds> ids, int64_t capacity,
+                                  const CollisionFilter& filter, bool distinct_only) {
   const std::vector<Box> boxes = bounding_boxes(triangles, 0.0);
-  std::atomic<int64_t> distinct{0};
   const BoxPairTest keep = [&](int64_t a, int64_t b) {
-    // Most box-overlapping pairs are mesh neighbours: a shared index settles them before the coordinates.
-    if (share_index(faces[static_cast<std::size_t>(a)], faces[static_cast<std::size_t>(b)])) return false;
-    distinct.fetch_add(1, std::memory_order_relaxed);
     const Triangle& ta = triangles[static_cast<std::size_t>(a)];
     const Triangle& tb = triangles[static_cast<std::size_t>(b)];
     if (triangles_share_vertex(ta, tb) || !triangles_intersect(ta, tb)) return false;
     return !filter || filter(a, b);
   };
-  BoxPairs found = overlapping_box_pairs(boxes, keep);
+  BoxPairs found = overlapping_box_pairs(boxes, keep, ids);
   TriangleCollisions result;
   result.pairs = std::move(found.pairs);
-  result.candidates = distinct_only ? distinct.load() : found.overlapping;
+  result.candidates = distinct_only ? found.overlapping - found.sharing_ids : found.overlapping;
   keep_capacity(result, capacity);
   return result;
 }
@@ -112,11 +109,12 @@ TriangleCollisions find_intersecting_triangles(std::span<const Eigen::Vector3d> 
                                                std::span<const std::array<int64_t, 3>> faces, int64_t capacity,
                                                const CollisionFilter& filter) {
   require_capacity(capacity);
-  return search_exactly(gather_triangles(vertices, faces), faces, capacity, filter, false);
+  const std::vector<Triangle> triangles = gather_triangles(vertices, faces);
+  return search_exactly(triangles, vertex_ids(faces), capacity, filter, false);
 }
 
 IntersectingTriangleTracker::IntersectingTriangleTracker(std::vector<std::array<int64_t, 3>> faces, double margin)
-    : faces_(std::move(faces)), margin_(margin) {
+    : faces_(std::move(faces)), ids_(vertex_ids(faces_)), margin_(margin) {
   require(margin > 0 && std::isfinite(margin), "the collision tracker's margin must be positive",
           {.field = "margin", .value = std::to_string(margin), .expected = "> 0 (metres)"});
 }
@@ -143,17 +141,12 @@ TriangleCollisions IntersectingTriangleTracker::find(std::span<const Eigen::Vect
     // cheaper than a search with inflated boxes whose candidates would be thrown away again. Same pairs.
     ++exact_searches_;
     ++exact_streak_;
-    return search_exactly(triangles, faces_, capacity, filter, true);
+    return search_exactly(triangles, ids_, capacity, filter, true);
   } else {
     reused_ = false;
     exact_streak_ = 0;
     reference_ = current;
-    const std::vector<Box> boxes = bounding_boxes(triangles, margin_);
-    // Faces that share a vertex index always share that vertex's coordinates: never a collision.
-    const BoxPairTest distinct = [&](int64_t a, int64_t b) {
-      return !share_index(faces_[static_cast<std::size_t>(a)], faces_[static_cast<std::size_t>(b)]);
-    };
-    candidates_ = overlapping_box_pairs(boxes, distinct).pairs;
+    candidates_ = overlapping_box_pairs(bounding_boxes(triangles, margin_), {}, ids_).pairs;
     ++rebuilds_;
   }
 

@@ -9,6 +9,8 @@
 #include <utility>
 #include <vector>
 
+#include "genzi/lift/box_pairs.h"
+
 namespace genzi::lift {
 
 struct TriangleCollisions {
@@ -53,6 +55,7 @@ class IntersectingTriangleTracker {
 
  private:
   std::vector<std::array<int64_t, 3>> faces_;
+  std::vector<BoxIds> ids_;  // faces_ for the box search
   double margin_;
   Eigen::Matrix3Xd reference_;  // the vertices the candidates were found on
   std::vector<std::pair<int64_t, int64_t>> candidates_;
