@@ -26,6 +26,7 @@ namespace {
 constexpr double kCellsPerMedianBox = 2.0;  // cell edge / median largest box extent
 constexpr double kMaxCellsPerBox = 27;      // beyond this a box is tested against all boxes instead
 constexpr double kCellLimit = 1 << 30;      // cell coordinates are clamped to +-this (int32)
+constexpr std::size_t kLayoutSample = 4096;  // about this many boxes place the grid
 
 // Empty: a non-finite coordinate, or lower > upper on an axis.
 bool valid(const Box& b) {
@@ -94,15 +95,17 @@ double median(std::vector<double>& values) {
 struct Layout {
   Grid grid;
   std::vector<int32_t> gridded, large;  // boxes entered in the grid, boxes tested against all
+  std::vector<int32_t> cells;           // the cells each gridded box touches
   std::vector<char> is_large;           // per box index
 };
 
 Layout lay_out(std::span<const Box> boxes, const std::vector<int32_t>& live) {
   Layout layout;
+  // The medians only place the grid (every origin and edge give the same pairs), so a regular sample does.
+  const std::size_t step = std::max<std::size_t>(1, live.size() / kLayoutSample);
   std::vector<double> extents, centre[3];
-  extents.reserve(live.size());
-  for (int32_t i : live) {
-    const Box& b = boxes[std::size_t(i)];
+  for (std::size_t s = 0; s < live.size(); s += step) {
+    const Box& b = boxes[std::size_t(live[s])];
     double largest = 0;
     for (int k = 0; k < 3; ++k) {
       largest = std::max(largest, double(b.upper[k]) - double(b.lower[k]));
@@ -118,9 +121,17 @@ Layout lay_out(std::span<const Box> boxes, const std::vector<int32_t>& live) {
   for (;;) {
     layout.grid.inverse_edge = 1 / edge;
     layout.gridded.clear();
+    layout.cells.clear();
     layout.large.clear();
-    for (int32_t i : live)
-      (layout.grid.cells_touched(boxes[std::size_t(i)]) <= kMaxCellsPerBox ? layout.gridded : layout.large).push_back(i);
+    for (int32_t i : live) {
+      const double cells = layout.grid.cells_touched(boxes[std::size_t(i)]);
+      if (cells <= kMaxCellsPerBox) {
+        layout.gridded.push_back(i);
+        layout.cells.push_back(static_cast<int32_t>(cells));
+      } else {
+        layout.large.push_back(i);
+      }
+    }
     if (layout.large.size() <= large_allowed || !std::isfinite(2 * edge)) break;
     edge *= 2;
   }
@@ -170,26 +181,38 @@ BoxPairs overlapping_box_pairs(std::span<const Box> boxes, const BoxPairTest& ke
   const Layout layout = lay_out(boxes, live);
   const Grid& grid = layout.grid;
 
-  std::vector<Entry> entries;
-  for (int32_t i : layout.gridded) {
-    const Box& b = boxes[std::size_t(i)];
-    const Cell lo = grid.cell(b.lower), hi = grid.cell(b.upper);
-    for (int32_t x = lo[0]; x <= hi[0]; ++x)
-      for (int32_t y = lo[1]; y <= hi[1]; ++y)
-        for (int32_t z = lo[2]; z <= hi[2]; ++z) entries.push_back({{x, y, z}, lo, i, b, ids_of(i)});
-  }
-
-  // Counting sort of the entries into hash buckets; a bucket may mix cells, so pairs compare cells too.
-  const std::size_t num_buckets = std::bit_ceil(std::max<std::size_t>(entries.size(), 1));
+  // The entries in parallel, each box's at its offset, each with its hash bucket.
+  std::vector<std::size_t> offsets(layout.gridded.size() + 1, 0);
+  for (std::size_t g = 0; g < layout.gridded.size(); ++g) offsets[g + 1] = offsets[g] + std::size_t(layout.cells[g]);
+  const std::size_t num_entries = offsets.back();
+  const std::size_t num_buckets = std::bit_ceil(std::max<std::size_t>(num_entries, 1));
   const int shift = 64 - std::countr_zero(num_buckets);
   auto bucket = [&](const Cell& c) { return shift >= 64 ? std::size_t(0) : cell_hash(c) >> shift; };
+  std::vector<Entry> entries(num_entries);
+  std::vector<std::size_t> entry_buckets(num_entries);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, layout.gridded.size(), 1024), [&](const auto& range) {
+    for (std::size_t g = range.begin(); g != range.end(); ++g) {
+      const int32_t i = layout.gridded[g];
+      const Box& b = boxes[std::size_t(i)];
+      const Cell lo = grid.cell(b.lower), hi = grid.cell(b.upper);
+      std::size_t e = offsets[g];
+      for (int32_t x = lo[0]; x <= hi[0]; ++x)
+        for (int32_t y = lo[1]; y <= hi[1]; ++y)
+          for (int32_t z = lo[2]; z <= hi[2]; ++z, ++e) {
+            entries[e] = {{x, y, z}, lo, i, b, ids_of(i)};
+            entry_buckets[e] = bucket(entries[e].cell);
+          }
+    }
+  });
+
+  // Counting sort of the entries into hash buckets; a bucket may mix cells, so pairs compare cells too.
   std::vector<std::size_t> starts(num_buckets + 1, 0);
-  for (const Entry& e : entries) ++starts[bucket(e.cell) + 1];
+  for (std::size_t b : entry_buckets) ++starts[b + 1];
   for (std::size_t k = 0; k < num_buckets; ++k) starts[k + 1] += starts[k];
-  std::vector<Entry> sorted(entries.size());
+  std::vector<Entry> sorted(num_entries);
   {
     std::vector<std::size_t> next(starts.begin(), starts.end() - 1);
-    for (const Entry& e : entries) sorted[next[bucket(e.cell)]++] = e;
+    for (std::size_t e = 0; e < num_entries; ++e) sorted[next[entry_buckets[e]]++] = entries[e];
   }
   entries = {};
 
