@@ -4,6 +4,7 @@
 
 #include <algorithm>
 
+#include "genzi/body/kinematic_chain.h"
 #include "genzi/core/error.h"
 
 namespace genzi::body {
@@ -16,35 +17,6 @@ namespace {
 at::Tensor rows_times(const at::Tensor& rows, const at::Tensor& matrix) {
   if (rows.size(0) == 1) return at::mv(matrix.t(), rows[0]).unsqueeze(0);
   return at::mm(rows, matrix);
-}
-
-// G_j = G_parent(j) * local_j for every joint, one batched product per depth of the tree instead of one per joint:
-// SMPL-X's 55 joints are 11 levels deep, and each small product costs far more in dispatch (forward and backward)
-// than in arithmetic. Each G_j is still the same 4x4 product of the same two matrices.
-at::Tensor compose_down_the_tree(const at::Tensor& local, const std::vector<int64_t>& parents, const at::Device& device) {
-  const auto num_joints = static_cast<int64_t>(parents.size());
-  std::vector<int64_t> depth(parents.size(), 0);
-  for (int64_t j = 1; j < num_joints; ++j) depth[std::size_t(j)] = depth[std::size_t(parents[std::size_t(j)])] + 1;
-  const int64_t deepest = *std::max_element(depth.begin(), depth.end());
-
-  // slot[j]: where G_j sits in the concatenation of the levels; the parents of a level are the level above.
-  const at::TensorOptions index_options = at::TensorOptions().dtype(at::kLong).device(device);
-  std::vector<int64_t> slot(parents.size(), 0);
-  std::vector<at::Tensor> composed{local.narrow(1, 0, 1)};
-  int64_t level_start = 0, next_slot = 1;
-  for (int64_t level = 1; level <= deepest; ++level) {
-    std::vector<int64_t> members, parent_rows;
-    for (int64_t j = 1; j < num_joints; ++j) {
-      if (depth[std::size_t(j)] != level) continue;
-      members.push_back(j);
-      parent_rows.push_back(slot[std::size_t(parents[std::size_t(j)])] - level_start);
-      slot[std::size_t(j)] = next_slot++;
-    }
-    level_start = next_slot - static_cast<int64_t>(members.size());
-    const at::Tensor parent_world = composed.back().index_select(1, torch::tensor(parent_rows, index_options));
-    composed.push_back(at::matmul(parent_world, local.index_select(1, torch::tensor(members, index_options))));
-  }
-  return at::cat(composed, 1).index_select(1, torch::tensor(slot, index_options));
 }
 
 }  // namespace
@@ -77,7 +49,7 @@ RigidTransforms batch_rigid_transform(const at::Tensor& rot_mats, const at::Tens
                                     at::constant_pad_nd(relative_joints.reshape({-1, 3, 1}), {0, 0, 0, 1}, 1)},
                                    2)
                                .reshape({-1, num_joints, 4, 4});
-  const at::Tensor world = compose_down_the_tree(local, parents, joints.device());  // (B, J, 4, 4)
+  const at::Tensor world = compose_down_the_tree(local, parents);  // (B, J, 4, 4)
 
   RigidTransforms out;
   out.posed_joints = world.narrow(2, 0, 3).select(3, 3);
