@@ -232,10 +232,13 @@ at::Tensor self_penetration_energy(const at::Tensor& vertices, const at::Tensor&
           {.field = "pairs", .expected = "face indices in [0, " + std::to_string(num_faces) + ")"});
 
   const auto device = vertices.device();
-  const at::Tensor pair_faces = faces.to(device, at::kLong).index_select(0, pairs.to(device, at::kLong).reshape(-1));
+  // Each pair both ways round, (a, b) then (b, a), so that one cone_penalty call covers both directions: its
+  // hundred-odd small ops and their backward nodes cost more than the arithmetic on a few hundred pairs.
+  const at::Tensor pair_list = pairs.to(device, at::kLong);
+  const at::Tensor both_ways = at::cat({pair_list, pair_list.flip(1)}, 0);
+  const at::Tensor pair_faces = faces.to(device, at::kLong).index_select(0, both_ways.reshape(-1));
   const at::Tensor triangles = vertices.index_select(0, pair_faces.reshape(-1)).view({-1, 2, 3, 3});
-  const at::Tensor receivers = triangles.select(1, 0), intruders = triangles.select(1, 1);
-  return (cone_penalty(receivers, intruders, options) + cone_penalty(intruders, receivers, options)).sum();
+  return cone_penalty(triangles.select(1, 0), triangles.select(1, 1), options).sum();
 }
 
 }  // namespace genzi::lift
