@@ -89,7 +89,7 @@ BENCHMARK(BM_FitPass)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTim
 }  // namespace
 
 int main(int argc, char** argv) {
-  genzi::runtime::ensure_hugetlb(argc, argv);
+  genzi::runtime::ensure_startup_environment(argc, argv);
   int threads = 2;
   for (int i = 1; i + 1 < argc; ++i)
     if (std::strcmp(argv[i], "--threads") == 0) threads = std::stoi(argv[i + 1]);

@@ -31,14 +31,21 @@ import sys
 import time
 
 HUGETLB = 'glibc.malloc.hugetlb=1'
+GOMP_SPINCOUNT = '30000'  # genzi::runtime::kOpenMpSpinCount
 
 
-def ensure_hugetlb():
-    """glibc reads GLIBC_TUNABLES at start-up: re-exec with it, as genzi::runtime::ensure_hugetlb does."""
-    current = os.environ.get('GLIBC_TUNABLES', '')
-    if 'glibc.malloc.hugetlb' in current or os.environ.get('GENZI_REEXECED'):
+def ensure_startup_environment():
+    """glibc and libgomp read these at start-up: re-exec with them, as genzi::runtime::ensure_startup_environment
+    does, so that both sides run under the same settings."""
+    env = dict(os.environ)
+    current = env.get('GLIBC_TUNABLES', '')
+    if 'glibc.malloc.hugetlb' not in current:
+        env['GLIBC_TUNABLES'] = f'{current}:{HUGETLB}' if current else HUGETLB
+    if 'GOMP_SPINCOUNT' not in env and 'OMP_WAIT_POLICY' not in env:
+        env['GOMP_SPINCOUNT'] = GOMP_SPINCOUNT
+    if env == dict(os.environ) or os.environ.get('GENZI_REEXECED'):
         return
-    env = dict(os.environ, GLIBC_TUNABLES=f'{current}:{HUGETLB}' if current else HUGETLB, GENZI_REEXECED='1')
+    env['GENZI_REEXECED'] = '1'
     os.execve(sys.executable, [sys.executable] + sys.argv, env)
 
 
@@ -84,7 +91,7 @@ def parse_args():
 
 def main():
     args = parse_args()
-    ensure_hugetlb()
+    ensure_startup_environment()
     import torch
     from diffusers import AutoencoderKL, UNet2DConditionModel
     if args.nan_guard:
@@ -144,7 +151,8 @@ def main():
         'peak_rss_load_mib': rss_load, 'rss_after_load_mib': rss_after_load,
         'run_peak_rss_mib': status_mib('VmHWM') if peak_reset else None, 'peak_rss_mib': max(rss_load, peak_rss_mib()),
         'out_abs_mean': values.abs().mean().item(), 'finite': bool(torch.isfinite(values).all().item()),
-        'hugetlb': 'glibc.malloc.hugetlb' in os.environ.get('GLIBC_TUNABLES', '')}), flush=True)
+        'hugetlb': 'glibc.malloc.hugetlb' in os.environ.get('GLIBC_TUNABLES', ''),
+        'gomp_spincount': os.environ.get('GOMP_SPINCOUNT', 'default')}), flush=True)
 
 
 if __name__ == '__main__':

@@ -282,7 +282,8 @@ json bench_module(const Options& o, at::ScalarType dtype) {
                {"out_abs_mean", values.abs().mean().item<double>()},
                {"finite", values.isfinite().all().item<bool>()},
                {"hugetlb", std::getenv("GLIBC_TUNABLES") != nullptr &&
-                               std::string(std::getenv("GLIBC_TUNABLES")).find("glibc.malloc.hugetlb") != std::string::npos}};
+                               std::string(std::getenv("GLIBC_TUNABLES")).find("glibc.malloc.hugetlb") != std::string::npos},
+               {"gomp_spincount", std::getenv("GOMP_SPINCOUNT") != nullptr ? std::getenv("GOMP_SPINCOUNT") : "default"}};
   if (o.profile) line["profile"] = profile_call(call);
   return line;
 }
@@ -369,7 +370,7 @@ json bench_inpaint(const Options& o, at::ScalarType dtype) {
 
 int main(int argc, char** argv) {
   const Options options = parse(argc, argv);
-  genzi::runtime::ensure_hugetlb(argc, argv);
+  genzi::runtime::ensure_startup_environment(argc, argv);
   genzi::runtime::configure_threads(options.threads);
   at::NoGradGuard no_grad;
   const at::ScalarType dtype = options.dtype == "bf16" ? at::kBFloat16 : at::kFloat;

@@ -16,15 +16,22 @@ import time
 from pathlib import Path
 
 TUNABLE = "glibc.malloc.hugetlb=1"
+GOMP_SPINCOUNT = "30000"  # genzi::runtime::kOpenMpSpinCount
 
 
-def ensure_hugetlb():
-    """glibc reads its tunables at start-up; re-exec once with huge pages on, as genzi's runtime::init does, so
-    that both sides pay the same for first-touch page faults (docs: deps-notes §1.2, trap 3)."""
+def ensure_startup_environment():
+    """glibc and libgomp read these at start-up; re-exec once with huge pages on and genzi's OpenMP spin count, as
+    genzi's runtime::init does, so that both sides run under the same settings (docs: deps-notes §1.2, trap 3)."""
+    missing = False
     current = os.environ.get("GLIBC_TUNABLES", "")
-    if "glibc.malloc.hugetlb" in current or os.environ.get("GENZI_REEXECED"):
+    if "glibc.malloc.hugetlb" not in current:
+        os.environ["GLIBC_TUNABLES"] = f"{current}:{TUNABLE}" if current else TUNABLE
+        missing = True
+    if "GOMP_SPINCOUNT" not in os.environ and "OMP_WAIT_POLICY" not in os.environ:
+        os.environ["GOMP_SPINCOUNT"] = GOMP_SPINCOUNT
+        missing = True
+    if not missing or os.environ.get("GENZI_REEXECED"):
         return
-    os.environ["GLIBC_TUNABLES"] = f"{current}:{TUNABLE}" if current else TUNABLE
     os.environ["GENZI_REEXECED"] = "1"
     os.execv(sys.executable, [sys.executable] + sys.argv)
 
@@ -48,7 +55,7 @@ def parse_args():
 
 
 def main():
-    ensure_hugetlb()
+    ensure_startup_environment()
     args = parse_args()
     import torch
     from transformers import VitPoseForPoseEstimation

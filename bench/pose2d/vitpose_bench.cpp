@@ -108,7 +108,7 @@ double rounded(double value, int digits) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  genzi::runtime::ensure_hugetlb(argc, argv);
+  genzi::runtime::ensure_startup_environment(argc, argv);
   const std::optional<Options> parsed = parse(argc, argv);
   if (!parsed) return 2;
   const Options& options = *parsed;

@@ -13,17 +13,26 @@
 
 namespace genzi::runtime {
 
-void ensure_hugetlb(int /*argc*/, char** argv) {
-  constexpr const char* tunable = "glibc.malloc.hugetlb=1";
-  const char* current = std::getenv("GLIBC_TUNABLES");
-  if (current != nullptr && std::strstr(current, "glibc.malloc.hugetlb") != nullptr) return;
-  // A marker stops a loop if the exec'd program still does not see the tunable.
-  if (std::getenv("GENZI_REEXECED") != nullptr) return;
-  std::string value = current != nullptr && *current != '\0' ? std::string(current) + ":" + tunable : tunable;
-  setenv("GLIBC_TUNABLES", value.c_str(), 1);
+void ensure_startup_environment(int /*argc*/, char** argv) {
+  bool missing = false;
+  const char* tunables = std::getenv("GLIBC_TUNABLES");
+  if (tunables == nullptr || std::strstr(tunables, "glibc.malloc.hugetlb") == nullptr) {
+    const std::string value = tunables != nullptr && *tunables != '\0'
+                                  ? std::string(tunables) + ":" + kHugePagesTunable
+                                  : std::string(kHugePagesTunable);
+    setenv("GLIBC_TUNABLES", value.c_str(), 1);
+    missing = true;
+  }
+  // A wait policy of the user's own sets its own spinning; leave both alone then.
+  if (std::getenv("GOMP_SPINCOUNT") == nullptr && std::getenv("OMP_WAIT_POLICY") == nullptr) {
+    setenv("GOMP_SPINCOUNT", kOpenMpSpinCount, 1);
+    missing = true;
+  }
+  // A marker stops a loop if the exec'd program still does not see the settings.
+  if (!missing || std::getenv("GENZI_REEXECED") != nullptr) return;
   setenv("GENZI_REEXECED", "1", 1);
   execv("/proc/self/exe", argv);
-  // exec failed: carry on without huge pages.
+  // exec failed: carry on without them.
 }
 
 namespace {
@@ -54,7 +63,7 @@ void configure_threads(int threads) {
 }
 
 void init(int argc, char** argv) {
-  ensure_hugetlb(argc, argv);
+  ensure_startup_environment(argc, argv);
   configure_threads();
 }
 
