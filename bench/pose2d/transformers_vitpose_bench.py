@@ -22,18 +22,16 @@ GOMP_SPINCOUNT = "30000"  # genzi::runtime::kOpenMpSpinCount
 def ensure_startup_environment():
     """glibc and libgomp read these at start-up; re-exec once with huge pages on and genzi's OpenMP spin count, as
     genzi's runtime::init does, so that both sides run under the same settings (docs: deps-notes §1.2, trap 3)."""
-    missing = False
-    current = os.environ.get("GLIBC_TUNABLES", "")
+    env = dict(os.environ)
+    current = env.get("GLIBC_TUNABLES", "")
     if "glibc.malloc.hugetlb" not in current:
-        os.environ["GLIBC_TUNABLES"] = f"{current}:{TUNABLE}" if current else TUNABLE
-        missing = True
-    if "GOMP_SPINCOUNT" not in os.environ and "OMP_WAIT_POLICY" not in os.environ:
-        os.environ["GOMP_SPINCOUNT"] = GOMP_SPINCOUNT
-        missing = True
-    if not missing or os.environ.get("GENZI_REEXECED"):
+        env["GLIBC_TUNABLES"] = f"{current}:{TUNABLE}" if current else TUNABLE
+    if "GOMP_SPINCOUNT" not in env and "OMP_WAIT_POLICY" not in env:
+        env["GOMP_SPINCOUNT"] = GOMP_SPINCOUNT
+    if env == dict(os.environ) or os.environ.get("GENZI_REEXECED"):
         return
-    os.environ["GENZI_REEXECED"] = "1"
-    os.execv(sys.executable, [sys.executable] + sys.argv)
+    env["GENZI_REEXECED"] = "1"
+    os.execve(sys.executable, [sys.executable] + sys.argv, env)
 
 
 def peak_rss_mib():

@@ -80,6 +80,22 @@ TEST(KinematicChain, GradientsAgreeWithFiniteDifferences) {
       }
 }
 
+TEST(KinematicChain, TakesStridedInputAndRefusesSecondDerivatives) {
+  const at::Tensor local = random_local(2, 55, at::kDouble, 5);
+  // The same transforms as a non-contiguous view (the batch reversed).
+  const at::Tensor strided = local.flip(0).transpose(0, 1).contiguous().transpose(0, 1);
+  ASSERT_FALSE(strided.is_contiguous());
+  const at::Tensor upstream = at::randn({2, 55, 4, 4}, local.options());
+  const Evaluated walk = evaluate(strided, upstream, ChainEvaluation::automatic);
+  const Evaluated levels = evaluate(local.flip(0), upstream, ChainEvaluation::tensor_ops);
+  EXPECT_LT(max_abs(walk.world, levels.world), 1e-12);
+  EXPECT_LT(max_abs(walk.grad, levels.grad), 1e-11);
+
+  const at::Tensor input = local.clone().requires_grad_(true);
+  const at::Tensor total = compose_down_the_tree(input, kSmplxParents).sum();
+  EXPECT_THROW(torch::autograd::grad({total}, {input}, {}, /*retain_graph=*/true, /*create_graph=*/true), Error);
+}
+
 TEST(KinematicChain, RejectsParentsAfterTheirChildrenAndBadShapes) {
   const at::Tensor local = random_local(1, 4, at::kDouble, 3);
   EXPECT_THROW(compose_down_the_tree(local, {-1, 0, 3, 1}), Error);

@@ -163,6 +163,14 @@ TEST(BoxPairs, PairsSharingAnIdAreCountedAndGoNoFurther) {
   EXPECT_THROW(overlapping_box_pairs(boxes, {}, ids), Error);
 }
 
+TEST(BoxPairs, AGridPlacedFromASampleFindsEveryPair) {
+  // Over 8192 boxes the grid's medians come from every second box or sparser: make those points in a far corner
+  // and the others ordinary boxes, so that the sample misjudges both the boxes' size and their centre.
+  std::vector<Box> boxes = small_boxes(10, 12000);
+  for (std::size_t i = 0; i < boxes.size(); i += 2) boxes[i] = box(5.0f + 1e-4f * float(i % 7), 5.0f, 5.0f, 0.0f);
+  expect_brute_force(boxes, "sampled layout");
+}
+
 TEST(BoxPairs, SameResultOnOneThreadAndOnMany) {
   const std::vector<Box> boxes = small_boxes(7, 5000);
   const BoxPairs many = overlapping_box_pairs(boxes);

@@ -14,25 +14,29 @@
 namespace genzi::runtime {
 
 void ensure_startup_environment(int /*argc*/, char** argv) {
-  bool missing = false;
+  // What is missing is worked out before anything is set: this process runs under what it started with, so its
+  // environment must go on saying that unless the program is re-executed with the new values.
   const char* tunables = std::getenv("GLIBC_TUNABLES");
-  if (tunables == nullptr || std::strstr(tunables, "glibc.malloc.hugetlb") == nullptr) {
-    const std::string value = tunables != nullptr && *tunables != '\0'
-                                  ? std::string(tunables) + ":" + kHugePagesTunable
-                                  : std::string(kHugePagesTunable);
-    setenv("GLIBC_TUNABLES", value.c_str(), 1);
-    missing = true;
-  }
+  const bool add_huge_pages = tunables == nullptr || std::strstr(tunables, "glibc.malloc.hugetlb") == nullptr;
   // A wait policy of the user's own sets its own spinning; leave both alone then.
-  if (std::getenv("GOMP_SPINCOUNT") == nullptr && std::getenv("OMP_WAIT_POLICY") == nullptr) {
-    setenv("GOMP_SPINCOUNT", kOpenMpSpinCount, 1);
-    missing = true;
+  const bool add_spin_count = std::getenv("GOMP_SPINCOUNT") == nullptr && std::getenv("OMP_WAIT_POLICY") == nullptr;
+  // The marker stops a loop if the exec'd program still does not see the settings.
+  if ((!add_huge_pages && !add_spin_count) || std::getenv("GENZI_REEXECED") != nullptr) return;
+  const std::string old_tunables = tunables != nullptr ? tunables : "";
+  if (add_huge_pages) {
+    const std::string value =
+        old_tunables.empty() ? std::string(kHugePagesTunable) : old_tunables + ":" + kHugePagesTunable;
+    setenv("GLIBC_TUNABLES", value.c_str(), 1);
   }
-  // A marker stops a loop if the exec'd program still does not see the settings.
-  if (!missing || std::getenv("GENZI_REEXECED") != nullptr) return;
+  if (add_spin_count) setenv("GOMP_SPINCOUNT", kOpenMpSpinCount, 1);
   setenv("GENZI_REEXECED", "1", 1);
   execv("/proc/self/exe", argv);
-  // exec failed: carry on without them.
+  // exec failed: carry on as started, and say so to child processes.
+  if (add_huge_pages) {
+    if (tunables != nullptr) setenv("GLIBC_TUNABLES", old_tunables.c_str(), 1);
+    else unsetenv("GLIBC_TUNABLES");
+  }
+  if (add_spin_count) unsetenv("GOMP_SPINCOUNT");
 }
 
 namespace {
