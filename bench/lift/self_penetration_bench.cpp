@@ -1,7 +1,7 @@
 // Self-penetration (float32, as in the fit): detection (grid broad phase + exact test) and the cone penalty's
 // forward + backward, at rest and with the left forearm pushed through the chest, on the stand-in body and on
 // the full-size synthetic one (SMPL-X's vertex count). Arguments: pose (0 rest, 1 arm through torso), body
-// (0 stand-in, 1 full size).
+// (0 stand-in, 1 full size); BM_EnergyBackward also: evaluation (0 the CPU node, 1 the tensor ops of other devices).
 #include <benchmark/benchmark.h>
 #include <torch/torch.h>
 
@@ -113,15 +113,18 @@ BENCHMARK(BM_DetectMoved)->Args({0, 0})->Args({0, 1})->Unit(benchmark::kMillisec
 void BM_EnergyBackward(benchmark::State& state) {
   const at::Tensor vertices = pose_vertices(state).clone().requires_grad_(true);
   const SelfCollisions found = genzi::lift::find_self_collisions(vertices, bodies(state).faces);
+  // Third argument: 0 the CPU's autograd node, 1 the tensor ops of other devices.
+  const auto evaluation = state.range(2) == 0 ? genzi::lift::PenaltyEvaluation::automatic
+                                              : genzi::lift::PenaltyEvaluation::tensor_ops;
   double value = 0;
   for (auto _ : state) {
-    const at::Tensor energy = genzi::lift::self_penetration_energy(vertices, bodies(state).faces, found.pairs);
+    const at::Tensor energy = genzi::lift::self_penetration_energy(vertices, bodies(state).faces, found.pairs, {}, evaluation);
     if (energy.requires_grad()) energy.backward();
     value = energy.item<double>();
   }
   report(state, found);
   state.counters["energy"] = value;
 }
-BENCHMARK(BM_EnergyBackward)->ArgsProduct({{0, 1}, {0, 1}})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_EnergyBackward)->ArgsProduct({{0, 1}, {0, 1}, {0, 1}})->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -89,6 +89,11 @@ double scalar_energy(const at::Tensor& vertices, const at::Tensor& faces, const 
   return total;
 }
 
+const std::array<PenaltyEvaluation, 2> kEvaluations = {PenaltyEvaluation::automatic, PenaltyEvaluation::tensor_ops};
+const char* name(PenaltyEvaluation evaluation) {
+  return evaluation == PenaltyEvaluation::automatic ? "(automatic)" : "(tensor ops)";
+}
+
 TEST(SelfPenetration, CrossingPairIsFoundOnce) {
   const SelfCollisions found = find_self_collisions(crossing_pair_vertices(), kPairFaces);
   ASSERT_EQ(found.pairs.size(0), 1);
@@ -173,10 +178,15 @@ TEST(SelfPenetration, EnergyMatchesScalarFormula) {
         SelfPenetrationOptions{.sigma = 0.2, .linear_max = 0.3}}) {
     const double expected = scalar_energy(vertices, kPairFaces, pairs, o);
     EXPECT_GT(expected, 0);
-    EXPECT_NEAR(self_penetration_energy(vertices, kPairFaces, pairs, o).item<double>(), expected, 1e-12 * expected)
-        << "sigma " << o.sigma << " outside " << o.penalize_outside << " linear_max " << o.linear_max;
-    const double single = self_penetration_energy(vertices.to(torch::kFloat), kPairFaces, pairs, o).item<double>();
-    EXPECT_NEAR(single, expected, 1e-4 * expected);
+    for (const PenaltyEvaluation evaluation : kEvaluations) {
+      EXPECT_NEAR(self_penetration_energy(vertices, kPairFaces, pairs, o, evaluation).item<double>(), expected,
+                  1e-12 * expected)
+          << "sigma " << o.sigma << " outside " << o.penalize_outside << " linear_max " << o.linear_max << " "
+          << name(evaluation);
+      const double single =
+          self_penetration_energy(vertices.to(torch::kFloat), kPairFaces, pairs, o, evaluation).item<double>();
+      EXPECT_NEAR(single, expected, 1e-4 * expected) << name(evaluation);
+    }
   }
   // The options matter: without penalize_outside the quadratic vertex at s = +0.05 stops counting.
   EXPECT_LT(scalar_energy(vertices, kPairFaces, pairs, {.sigma = 0.2, .penalize_outside = false}),
@@ -186,12 +196,15 @@ TEST(SelfPenetration, EnergyMatchesScalarFormula) {
 
 TEST(SelfPenetration, GradientMatchesFiniteDifferences) {
   const at::Tensor pairs = torch::tensor({0, 1}, torch::kLong).view({1, 2});
-  for (double sigma : {0.2, 0.001}) {
-    const SelfPenetrationOptions o{.sigma = sigma};
-    auto energy = [&](const at::Tensor& v) { return self_penetration_energy(v, kPairFaces, pairs, o); };
-    const at::Tensor x0 = crossing_pair_vertices();
-    const double scale = energy(x0).item<double>();
-    EXPECT_LT(test::gradient_error(energy, x0), 1e-6 * std::max(1.0, scale)) << "sigma " << sigma;
+  for (const PenaltyEvaluation evaluation : kEvaluations) {
+    for (const SelfPenetrationOptions& o : {SelfPenetrationOptions{.sigma = 0.2}, SelfPenetrationOptions{.sigma = 0.001},
+                                            SelfPenetrationOptions{.sigma = 0.2, .linear_max = 0.3}}) {
+      auto energy = [&](const at::Tensor& v) { return self_penetration_energy(v, kPairFaces, pairs, o, evaluation); };
+      const at::Tensor x0 = crossing_pair_vertices();
+      const double scale = energy(x0).item<double>();
+      EXPECT_LT(test::gradient_error(energy, x0), 1e-6 * std::max(1.0, scale))
+          << "sigma " << o.sigma << " linear_max " << o.linear_max << " " << name(evaluation);
+    }
   }
 }
 
@@ -201,12 +214,14 @@ TEST(SelfPenetration, GradientIsFiniteOnTheAxisAndForDegenerateTriangles) {
                                     {0.2, 0.6, 0.5}, {0.3, 0.3, -1}, {0.3, 0.3, 1}, {0.3, 0.3, 2}});
   const at::Tensor faces = index_rows({{0, 1, 2}, {3, 4, 5}, {6, 7, 8}});
   const at::Tensor pairs = torch::tensor({0, 1, 0, 2}, torch::kLong).view({2, 2});
-  const at::Tensor x = vertices.clone().requires_grad_(true);
-  const at::Tensor e = self_penetration_energy(x, faces, pairs, {.sigma = 0.2});
-  e.backward();
-  EXPECT_TRUE(std::isfinite(e.item<double>()));
-  EXPECT_GT(e.item<double>(), 0);
-  EXPECT_TRUE(torch::isfinite(x.grad()).all().item<bool>()) << x.grad();
+  for (const PenaltyEvaluation evaluation : kEvaluations) {
+    const at::Tensor x = vertices.clone().requires_grad_(true);
+    const at::Tensor e = self_penetration_energy(x, faces, pairs, {.sigma = 0.2}, evaluation);
+    e.backward();
+    EXPECT_TRUE(std::isfinite(e.item<double>())) << name(evaluation);
+    EXPECT_GT(e.item<double>(), 0) << name(evaluation);
+    EXPECT_TRUE(torch::isfinite(x.grad()).all().item<bool>()) << x.grad() << name(evaluation);
+  }
 }
 
 TEST(SelfPenetration, EnergyRunsOnTheVerticesDevice) {
@@ -304,6 +319,30 @@ TEST_F(StandinSelfPenetration, ArmThroughTorsoIsFoundAndPenalised) {
   EXPECT_GT(energy.item<double>(), 0);
   EXPECT_TRUE(torch::isfinite(pose.grad()).all().item<bool>());
   EXPECT_GT(pose.grad().abs().max().item<double>(), 0);
+}
+
+TEST_F(StandinSelfPenetration, CpuNodeMatchesTheTensorOpsOnManyPairs) {
+  for (const at::ScalarType dtype : {at::kDouble, at::kFloat}) {
+    const at::Tensor posed = vertices_of(arm_through_torso_pose()).detach().to(dtype);
+    const at::Tensor pairs = find_self_collisions(posed, model_->faces()).pairs;
+    ASSERT_GT(pairs.size(0), 20);
+    at::Tensor values[2], gradients[2];
+    for (int k = 0; k < 2; ++k) {
+      const at::Tensor x = posed.clone().requires_grad_(true);
+      values[k] = self_penetration_energy(x, model_->faces(), pairs, {}, kEvaluations[std::size_t(k)]);
+      values[k].backward();
+      gradients[k] = x.grad();
+    }
+    const double value = values[1].item<double>();
+    ASSERT_GT(value, 0);
+    const double tolerance = dtype == at::kDouble ? 1e-10 : 1e-3;
+    EXPECT_NEAR(values[0].item<double>(), value, tolerance * value) << c10::toString(dtype);
+    const double scale = gradients[1].abs().max().item<double>();
+    ASSERT_GT(scale, 0);
+    EXPECT_LT((gradients[0].to(at::kDouble) - gradients[1].to(at::kDouble)).abs().max().item<double>(),
+              tolerance * scale)
+        << c10::toString(dtype);
+  }
 }
 
 TEST_F(StandinSelfPenetration, PartFilterDropsAdjacentPartsOnly) {

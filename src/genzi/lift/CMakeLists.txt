@@ -11,7 +11,7 @@ set(GENZI_LIFT_TORCH_SOURCES
 
 # --- self-penetration ---
 list(APPEND GENZI_LIFT_SOURCES triangle_intersection.cpp box_pairs.cpp self_collision_detect.cpp)
-list(APPEND GENZI_LIFT_TORCH_SOURCES self_penetration.cpp)
+list(APPEND GENZI_LIFT_TORCH_SOURCES self_penetration.cpp cone_penalty_cpu.cpp)
 # --- end self-penetration ---
 
 # --- keypoints, fit outputs, overlays ---

@@ -1,5 +1,6 @@
 // The torch side of self-penetration: tensor checks and host copies for the detector, the part labels for
-// its filter, and the cone penalty as a handful of batched ops over all pairs at once.
+// its filter, and the cone penalty as batched tensor ops over all pairs at once (the path of other devices; the
+// CPU's is cone_penalty_cpu.cpp).
 #include "genzi/lift/self_penetration.h"
 
 #include <torch/torch.h>
@@ -8,6 +9,7 @@
 
 #include "genzi/core/error.h"
 #include "genzi/core/log.h"
+#include "genzi/lift/cone_penalty_cpu.h"
 #include "genzi/lift/self_collision_detect.h"
 
 namespace genzi::lift {
@@ -220,7 +222,7 @@ int64_t SelfCollisionDetector::exact_searches() const { return tracker_->exact_s
 std::size_t SelfCollisionDetector::cached_candidates() const { return tracker_->cached_candidates(); }
 
 at::Tensor self_penetration_energy(const at::Tensor& vertices, const at::Tensor& faces, const at::Tensor& pairs,
-                                   const SelfPenetrationOptions& options) {
+                                   const SelfPenetrationOptions& options, PenaltyEvaluation evaluation) {
   require_rows(vertices, 3, "vertices", true);
   require_rows(faces, 3, "faces", false);
   require_rows(pairs, 2, "pairs", false);
@@ -237,6 +239,15 @@ at::Tensor self_penetration_energy(const at::Tensor& vertices, const at::Tensor&
   const at::Tensor pair_list = pairs.to(device, at::kLong);
   const at::Tensor both_ways = at::cat({pair_list, pair_list.flip(1)}, 0);
   const at::Tensor pair_faces = faces.to(device, at::kLong).index_select(0, both_ways.reshape(-1));
+  const bool on_cpu = device.is_cpu() && (vertices.scalar_type() == at::kFloat || vertices.scalar_type() == at::kDouble);
+  if (on_cpu && evaluation == PenaltyEvaluation::automatic) {
+    const int64_t num_vertices = vertices.size(0);
+    require(pair_faces.numel() == 0 ||
+                (pair_faces.min().item<int64_t>() >= 0 && pair_faces.max().item<int64_t>() < num_vertices),
+            "a face of a collision pair refers to a vertex that does not exist",
+            {.field = "faces", .expected = "indices in [0, " + std::to_string(num_vertices) + ")"});
+    return cone_penalty_on_cpu(vertices, pair_faces.view({-1, 2, 3}), options);
+  }
   const at::Tensor triangles = vertices.index_select(0, pair_faces.reshape(-1)).view({-1, 2, 3, 3});
   return cone_penalty(triangles.select(1, 0), triangles.select(1, 1), options).sum();
 }

@@ -1,8 +1,8 @@
 #pragma once
 // Body self-penetration (reference-spec §6.5 item 7, field-notes §4): collision detection without gradient,
-// then torch-mesh-isect's cone distance-field penalty with differentiable torch ops on the gathered triangles.
-// The same code runs on CPU and GPU: detection copies the vertices to the host, the penalty runs where the
-// vertices live.
+// then torch-mesh-isect's cone distance-field penalty on the gathered triangles: differentiable torch ops where
+// the vertices live, or on the CPU one autograd node with the same arithmetic (cone_penalty_cpu.h). Detection
+// copies the vertices to the host.
 #include <ATen/core/Tensor.h>
 
 #include <cstdint>
@@ -84,7 +84,11 @@ class SelfCollisionDetector {
 // phi(x; T) = [d < 1] ((1 - d) psi_sigma(s))^4 (spec item 7). Differentiable in vertices, with finite gradients
 // everywhere (masked branches, guarded norms; degenerate receiving triangles contribute 0). Runs on the vertices'
 // device and dtype. Without pairs: a constant 0 of the vertices' dtype (no graph).
+// On the CPU (automatic) one autograd node computes it (cone_penalty_cpu.h, in double, no second derivatives);
+// tensor_ops, the path of other devices, is there so that their arithmetic is tested on machines without them.
+enum class PenaltyEvaluation { automatic, tensor_ops };
 at::Tensor self_penetration_energy(const at::Tensor& vertices, const at::Tensor& faces, const at::Tensor& pairs,
-                                   const SelfPenetrationOptions& options = {});
+                                   const SelfPenetrationOptions& options = {},
+                                   PenaltyEvaluation evaluation = PenaltyEvaluation::automatic);
 
 }  // namespace genzi::lift
