@@ -13,35 +13,15 @@
 namespace genzi::body {
 namespace {
 
-// c = a * b for row-major 4x4 matrices.
-template <typename T>
-void multiply(const T* a, const T* b, T* c) {
+// c = op(a) * op(b) for row-major 4x4 matrices, op the transpose where asked; `add` accumulates into c.
+template <bool transpose_a, bool transpose_b, bool add, typename T>
+void product(const T* a, const T* b, T* c) {
   for (int r = 0; r < 4; ++r)
     for (int col = 0; col < 4; ++col) {
       T sum = 0;
-      for (int k = 0; k < 4; ++k) sum += a[4 * r + k] * b[4 * k + col];
-      c[4 * r + col] = sum;
-    }
-}
-
-// c += a * bᵀ and c = aᵀ * b, the two products of the backward pass.
-template <typename T>
-void add_times_transposed(const T* a, const T* b, T* c) {
-  for (int r = 0; r < 4; ++r)
-    for (int col = 0; col < 4; ++col) {
-      T sum = 0;
-      for (int k = 0; k < 4; ++k) sum += a[4 * r + k] * b[4 * col + k];
-      c[4 * r + col] += sum;
-    }
-}
-
-template <typename T>
-void transposed_times(const T* a, const T* b, T* c) {
-  for (int r = 0; r < 4; ++r)
-    for (int col = 0; col < 4; ++col) {
-      T sum = 0;
-      for (int k = 0; k < 4; ++k) sum += a[4 * k + r] * b[4 * k + col];
-      c[4 * r + col] = sum;
+      for (int k = 0; k < 4; ++k)
+        sum += a[transpose_a ? 4 * k + r : 4 * r + k] * b[transpose_b ? 4 * col + k : 4 * k + col];
+      c[4 * r + col] = add ? c[4 * r + col] + sum : sum;
     }
 }
 
@@ -56,7 +36,8 @@ struct TreeWalk : torch::autograd::Function<TreeWalk> {
         const scalar_t* l = local.data_ptr<scalar_t>() + b * joints * 16;
         scalar_t* w = world.data_ptr<scalar_t>() + b * joints * 16;
         std::copy(l, l + 16, w);
-        for (int64_t j = 1; j < joints; ++j) multiply(w + (*parents)[std::size_t(j)] * 16, l + j * 16, w + j * 16);
+        for (int64_t j = 1; j < joints; ++j)
+          product<false, false, false>(w + (*parents)[std::size_t(j)] * 16, l + j * 16, w + j * 16);
       }
     });
     ctx->save_for_backward({local, world});
@@ -84,8 +65,8 @@ struct TreeWalk : torch::autograd::Function<TreeWalk> {
         scalar_t* out = grad_local.data_ptr<scalar_t>() + b * joints * 16;
         for (int64_t j = joints - 1; j >= 1; --j) {
           const int64_t p = parents[std::size_t(j)];
-          transposed_times(w + p * 16, g + j * 16, out + j * 16);  // d/d local_j = world_pᵀ G_j
-          add_times_transposed(g + j * 16, l + j * 16, g + p * 16);  // d/d world_p += G_j local_jᵀ
+          product<true, false, false>(w + p * 16, g + j * 16, out + j * 16);  // d/d local_j = world_pᵀ G_j
+          product<false, true, true>(g + j * 16, l + j * 16, g + p * 16);  // d/d world_p += G_j local_jᵀ
         }
         std::copy(g, g + 16, out);
       }
