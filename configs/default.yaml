@@ -87,7 +87,7 @@ lift:
       pose_prior: [0, 0, 0, 1.0e-4, 1.0e-3]
       betas: [0, 0, 0, 1.0e-3, 0.2]
       scene_intersect: [1, 0.1, 0.01, 0.1, 1]
-      scene_nocontact: [0, 0, 0, 5, 10]
+      scene_nocontact: [0, 0, 0, 5, 10]  # reference; its cost in accuracy: bench/README.md, "What the no-contact term costs"
       self_intersect: [0, 0, 0, 0, 0]
       angle: [0, 0, 0, 1, 1]
       floating: [0, 0, 0, 0, 0]
@@ -99,7 +99,7 @@ lift:
       pose_prior: [0, 0, 0, 1.0e-4, 1.0e-3]
       betas: [0, 0, 0, 1.0e-3, 0.2]
       scene_intersect: [1, 0.1, 0.01, 0.1, 2]
-      scene_nocontact: [0, 0, 0, 5, 10]
+      scene_nocontact: [0, 0, 0, 5, 10]  # reference; its cost in accuracy: bench/README.md, "What the no-contact term costs"
       self_intersect: [0, 0, 0, 1.0e-6, 1.0e-5]
       angle: [0, 0, 0, 1, 1]
       floating: [0, 0, 0, 0, 0]

@@ -155,6 +155,43 @@ TEST(SyntheticBenchmark, CorruptionSeedFollowsTheCaseTableNotTheSelection) {
   EXPECT_THROW(case_corruption_seed(1, unknown, 0), Error);
 }
 
+
+// Two hand-made fits: the means, the ratio, the minimum non-collision and the contact share, and each target's
+// verdict on its own side of its threshold.
+TEST(SyntheticBenchmark, SummaryPoolsTheFitsAndJudgesEachTarget) {
+  auto score = [](double mpjpe, double pa, double non_collision, double contact) {
+    FitScore s;
+    s.mpjpe_mm = mpjpe;
+    s.pa_mpjpe_mm = pa;
+    s.non_collision = non_collision;
+    s.contact = contact;
+    return s;
+  };
+  CaseResult a, b;
+  a.learned = score(20, 10, 0.99, 1);
+  b.learned = score(40, 30, 0.97, 0);
+  a.fixed = score(50, 0, 1, 1);
+  b.fixed = score(40, 0, 1, 1);
+  a.outlier_auc = 1.0;
+  b.outlier_auc = 0.8;
+  const BenchmarkSummary s = summarise_cases({a, b});
+  EXPECT_DOUBLE_EQ(s.mean_mpjpe_mm, 30);
+  EXPECT_DOUBLE_EQ(s.mean_pa_mpjpe_mm, 20);
+  ASSERT_TRUE(s.ablation_ratio.has_value());
+  EXPECT_DOUBLE_EQ(*s.ablation_ratio, 1.5);
+  EXPECT_TRUE(s.ablation_met);
+  EXPECT_DOUBLE_EQ(*s.mean_outlier_auc, 0.9);
+  EXPECT_TRUE(s.mpjpe_met);
+  EXPECT_DOUBLE_EQ(s.min_non_collision, 0.97);
+  EXPECT_DOUBLE_EQ(s.mean_non_collision, 0.98);
+  EXPECT_FALSE(s.non_collision_met) << "the minimum decides, not the mean";
+  EXPECT_DOUBLE_EQ(s.mean_contact, 0.5);
+
+  b.fixed.reset();
+  const BenchmarkSummary partial = summarise_cases({a, b});
+  EXPECT_FALSE(partial.ablation_ratio.has_value()) << "a ratio needs every fit's ablation";
+  EXPECT_FALSE(partial.ablation_met);
+}
 TEST(SyntheticObservations, CorruptsTheStatedProportionsReproducibly) {
   const auto cameras = ring_of_cameras(16);
   const FitJoints truth = standing_joints(0), decoy = standing_joints(0.3);

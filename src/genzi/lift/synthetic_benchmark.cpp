@@ -53,11 +53,14 @@ json timings_json(const FitTimings& t) {
 
 json optional_json(const std::optional<double>& value) { return value ? json(*value) : json(nullptr); }
 
-BenchmarkSummary summarise(const std::vector<CaseResult>& cases) {
+}  // namespace
+
+BenchmarkSummary summarise_cases(const std::vector<CaseResult>& cases) {
   BenchmarkSummary s;
-  std::vector<double> learned, pa, fixed, auc, non_collision;
+  std::vector<double> learned, pa, fixed, auc, non_collision, contact;
   for (const CaseResult& c : cases) {
     non_collision.push_back(c.learned.non_collision);
+    contact.push_back(c.learned.contact);
     learned.push_back(c.learned.mpjpe_mm);
     pa.push_back(c.learned.pa_mpjpe_mm);
     if (c.fixed) fixed.push_back(c.fixed->mpjpe_mm);
@@ -67,6 +70,7 @@ BenchmarkSummary summarise(const std::vector<CaseResult>& cases) {
   s.mean_mpjpe_mm = mean(learned);
   s.mean_pa_mpjpe_mm = mean(pa);
   s.mean_non_collision = mean(non_collision);
+  s.mean_contact = mean(contact);
   if (!fixed.empty() && fixed.size() == learned.size()) {
     s.mean_mpjpe_mm_fixed_weights = mean(fixed);
     s.ablation_ratio = *s.mean_mpjpe_mm_fixed_weights / std::max(s.mean_mpjpe_mm, 1e-9);
@@ -78,8 +82,6 @@ BenchmarkSummary summarise(const std::vector<CaseResult>& cases) {
   s.non_collision_met = !cases.empty() && s.min_non_collision >= kTargetNonCollision;
   return s;
 }
-
-}  // namespace
 
 std::uint64_t case_corruption_seed(std::uint64_t base, const SyntheticCaseSpec& spec, int draw) {
   const std::vector<SyntheticCaseSpec>& table = synthetic_case_specs();
@@ -139,6 +141,7 @@ FitScore fit_and_score(const SyntheticCase& c, const SyntheticObservations& obse
   const eval::PhysicalMetrics physical = eval::physical_metrics(c.sdf, vertex_list(fit.vertices));
   score.non_collision = physical.non_collision;
   score.contact = physical.contact;
+  score.min_psi = physical.min_psi;
   score.timings = fit.timings;
   score.view_weights = fit.view_weights;
   score.failure = fit.failure;
@@ -235,7 +238,7 @@ BenchmarkReport run_lift_benchmark(const Config& config, const BenchmarkOptions&
     for (place.draw = 0; place.draw < options.draws; ++place.draw, ++place.run)
       report.cases.push_back(run_draw(c, cameras, place, model, config, options));
   }
-  report.summary = summarise(report.cases);
+  report.summary = summarise_cases(report.cases);
   return report;
 }
 
@@ -263,10 +266,10 @@ std::string benchmark_table(const BenchmarkReport& report) {
     text += fmt::format("fixed view weights: mean MPJPE {:.1f} mm, {:.2f}x (target >= {}: {})\n",
                         *s.mean_mpjpe_mm_fixed_weights, *s.ablation_ratio, kTargetAblationRatio, met(s.ablation_met));
   text += fmt::format("mean outlier AUC {} (target >= {}: {}); min non-collision {:.4f} (target >= {}: {}), "
-                      "mean {:.4f}\n",
+                      "mean {:.4f}; contact {:.3f} of the fits\n",
                       s.mean_outlier_auc ? fmt::format("{:.3f}", *s.mean_outlier_auc) : "n/a", kTargetOutlierAuc,
                       met(s.auc_met), s.min_non_collision, kTargetNonCollision, met(s.non_collision_met),
-                      s.mean_non_collision);
+                      s.mean_non_collision, s.mean_contact);
   return text;
 }
 
@@ -298,6 +301,7 @@ std::string benchmark_json(const BenchmarkReport& report) {
                   {"fitted_view_ids", c.fitted_view_ids},
                   {"non_collision", c.learned.non_collision},
                   {"contact", c.learned.contact},
+                  {"min_psi", c.learned.min_psi},
                   {"seconds", c.learned.seconds},
                   {"timings", timings_json(c.learned.timings)},
                   {"start", c.learned.start},
@@ -322,6 +326,7 @@ std::string benchmark_json(const BenchmarkReport& report) {
                   {"draws", report.draws},
                   {"min_non_collision", s.min_non_collision},
                   {"mean_non_collision", s.mean_non_collision},
+                  {"mean_contact", s.mean_contact},
                   {"targets",
                    {{"mpjpe_mm_max", kTargetMpjpeMm},
                     {"ablation_ratio_min", kTargetAblationRatio},

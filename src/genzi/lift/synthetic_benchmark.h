@@ -45,6 +45,7 @@ std::uint64_t case_corruption_seed(std::uint64_t base, const SyntheticCaseSpec& 
 struct FitScore {
   double mpjpe_mm = 0, pa_mpjpe_mm = 0, pelvis_mm = 0;
   double non_collision = 0, contact = 0;
+  double min_psi = 0;  // the deepest vertex (m, negative inside): how far a fit without contact floats
   double seconds = 0;
   FitTimings timings;
   std::vector<double> view_weights;  // per fitted view
@@ -77,6 +78,8 @@ struct BenchmarkSummary {
   std::optional<double> mean_outlier_auc;
   double min_non_collision = 1;   // the target's measure: every fit must keep the body out of the scene
   double mean_non_collision = 0;  // spec 8.3's pooled mean, for comparison with published figures
+  double mean_contact = 0;        // spec 8.3's contact (0 or 1 per fit) pooled: no target, but the no-contact
+                                  // term trades it against accuracy, so it is read beside the others
   bool mpjpe_met = false, ablation_met = false, auc_met = false, non_collision_met = false;
 };
 
@@ -94,6 +97,9 @@ body::BodyModel benchmark_body_model(const std::string& body, const Config& conf
 // Fits one case's observations with the config's stage-0 options (learned or fixed view weights) and scores it.
 FitScore fit_and_score(const SyntheticCase& c, const SyntheticObservations& observations, const body::BodyModel& model,
                        const Config& config, bool learn_view_weights, std::vector<int>* fitted_view_ids = nullptr);
+
+// The means, the minimum non-collision and the targets met, over the fits of one run.
+BenchmarkSummary summarise_cases(const std::vector<CaseResult>& cases);
 
 BenchmarkReport run_lift_benchmark(const Config& config, const BenchmarkOptions& options);
 
