@@ -155,7 +155,6 @@ TEST(SyntheticBenchmark, CorruptionSeedFollowsTheCaseTableNotTheSelection) {
   EXPECT_THROW(case_corruption_seed(1, unknown, 0), Error);
 }
 
-
 // Two hand-made fits: the means, the ratio, the minimum non-collision and the contact share, and each target's
 // verdict on its own side of its threshold.
 TEST(SyntheticBenchmark, SummaryPoolsTheFitsAndJudgesEachTarget) {
