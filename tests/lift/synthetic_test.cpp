@@ -191,6 +191,7 @@ TEST(SyntheticBenchmark, SummaryPoolsTheFitsAndJudgesEachTarget) {
   EXPECT_FALSE(partial.ablation_ratio.has_value()) << "a ratio needs every fit's ablation";
   EXPECT_FALSE(partial.ablation_met);
 }
+
 TEST(SyntheticObservations, CorruptsTheStatedProportionsReproducibly) {
   const auto cameras = ring_of_cameras(16);
   const FitJoints truth = standing_joints(0), decoy = standing_joints(0.3);
