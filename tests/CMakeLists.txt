@@ -5,7 +5,9 @@ target_compile_definitions(genzi_test_main PRIVATE
   GENZI_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   GENZI_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
 
-foreach(module core nn geometry scene views render body eval lift imagine pose2d export pipeline cli)
+# ctest starts suites in this order when it has no timings from an earlier run (a fresh clone): the modules with
+# the longest suites first, so that the last minutes of `ctest -j 2` do not leave a core idle.
+foreach(module pipeline lift nn imagine body pose2d core geometry scene views render eval export cli)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

@@ -3,7 +3,8 @@
 // that the export writes, see genzi/body/export.h) and write the mesh, OBJ or PLY by the extension.
 // genzi body standin --out F.npz: write the generated, licence-free stand-in model.
 #include <CLI/CLI.hpp>
-#include <torch/torch.h>
+#include <torch/types.h>
+#include <torch/utils.h>
 
 #include <cstdio>
 #include <memory>

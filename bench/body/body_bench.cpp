@@ -4,7 +4,8 @@
 // parameters the fit optimises (transl, global_orient, body_pose, betas). Two intra-op threads unless
 // --threads N is given. Figures are in bench/README.md.
 #include <benchmark/benchmark.h>
-#include <torch/torch.h>
+#include <torch/types.h>
+#include <torch/utils.h>
 
 #include <cstring>
 #include <string>

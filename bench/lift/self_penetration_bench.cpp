@@ -3,7 +3,8 @@
 // the full-size synthetic one (SMPL-X's vertex count). Arguments: pose (0 rest, 1 arm through torso), body
 // (0 stand-in, 1 full size); BM_EnergyBackward also: evaluation (0 the CPU node, 1 the tensor ops of other devices).
 #include <benchmark/benchmark.h>
-#include <torch/torch.h>
+#include <torch/types.h>
+#include <torch/utils.h>
 
 #include <array>
 #include <string>

@@ -3,7 +3,8 @@
 // (--benchmark_filter) for a clean figure. Also the fit's differentiable SDF sampling (SdfTensor) of a body's
 // vertices, forward and backward.
 #include <benchmark/benchmark.h>
-#include <torch/torch.h>
+#include <torch/types.h>
+#include <torch/utils.h>
 
 #include "process_usage.h"
 

@@ -1,8 +1,9 @@
 #include "tensor_compare.h"
 #include "genzi/body/body_model.h"
 
+#include <ATen/Parallel.h>
 #include <gtest/gtest.h>
-#include <torch/torch.h>
+#include <torch/types.h>
 
 #include <functional>
 

@@ -1,7 +1,7 @@
 #include "genzi/body/export.h"
 
 #include <gtest/gtest.h>
-#include <torch/torch.h>
+#include <torch/types.h>
 
 #include <cstring>
 #include <functional>

@@ -3,7 +3,7 @@
 #include "genzi/body/initial_state.h"
 
 #include <gtest/gtest.h>
-#include <torch/torch.h>
+#include <torch/types.h>
 
 #include "genzi/body/numpy_random.h"
 #include "genzi/body/rotations.h"

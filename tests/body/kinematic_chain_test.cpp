@@ -1,7 +1,8 @@
 #include "genzi/body/kinematic_chain.h"
 
 #include <gtest/gtest.h>
-#include <torch/torch.h>
+#include <torch/types.h>
+#include <torch/autograd.h>
 
 #include <vector>
 

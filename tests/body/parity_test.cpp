@@ -1,8 +1,9 @@
 // Parity with smplx 0.1.28 (the test of record): tests/oracle/smplx_parity.py writes a synthetic model in
 // the real SMPL-X v1.1 layout and sizes, runs smplx on it, and reloads our exports. The oracle venv is part
 // of the test setup (scripts/setup-oracles.sh); without it these tests fail, they never skip.
+#include <ATen/Parallel.h>
 #include <gtest/gtest.h>
-#include <torch/torch.h>
+#include <torch/types.h>
 
 #include <cstdio>
 #include <cstdlib>

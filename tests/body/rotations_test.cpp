@@ -2,7 +2,8 @@
 #include "genzi/body/rotations.h"
 
 #include <gtest/gtest.h>
-#include <torch/torch.h>
+#include <torch/types.h>
+#include <torch/autograd.h>
 
 #include <Eigen/Geometry>
 #include <cmath>

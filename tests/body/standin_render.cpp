@@ -1,7 +1,7 @@
 // genzi_standin_render OUT_DIR: poses the stand-in body with the SMPL-X forward (body_model.h) in six poses and
 // draws each with the project renderer (render/renderer.h) from a front three-quarter and a side view, written
 // side by side to OUT_DIR/<pose>.png. A tool for looking at the body (docs/standin/), not part of the library.
-#include <torch/torch.h>
+#include <torch/types.h>
 
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>

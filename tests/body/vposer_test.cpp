@@ -8,7 +8,8 @@
 #include <gtest/gtest.h>
 
 #include "test_errors.h"
-#include <torch/torch.h>
+#include <torch/types.h>
+#include <torch/utils.h>
 
 #include <fstream>
 #include <functional>

@@ -1,7 +1,7 @@
 #include "genzi/imagine/dynamic_mask_observer.h"
 
 #include <gtest/gtest.h>
-#include <torch/torch.h>
+#include <torch/types.h>
 
 #include "test_errors.h"
 #include "test_oracle.h"

@@ -1,7 +1,7 @@
 #include "genzi/imagine/inpaint_masks.h"
 
 #include <gtest/gtest.h>
-#include <torch/torch.h>
+#include <torch/types.h>
 
 #include "test_errors.h"
 

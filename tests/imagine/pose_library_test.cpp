@@ -2,7 +2,7 @@
 // body: each must look like what its name says, in the canonical frame (+y up, facing +z, the body's left on +x)
 // and, for its anchor, after anchor_orientation.
 #include <gtest/gtest.h>
-#include <torch/torch.h>
+#include <torch/types.h>
 
 #include <Eigen/Geometry>
 #include <algorithm>

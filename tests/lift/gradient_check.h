@@ -1,7 +1,7 @@
 #pragma once
 // Autograd against central finite differences, in float64, for the lift module's tests.
 #include <ATen/ATen.h>
-#include <torch/torch.h>
+#include <torch/types.h>
 
 #include <algorithm>
 #include <cmath>

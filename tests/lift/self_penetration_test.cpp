@@ -3,7 +3,8 @@
 #include "genzi/lift/self_penetration.h"
 
 #include <gtest/gtest.h>
-#include <torch/torch.h>
+#include <torch/types.h>
+#include <torch/cuda.h>
 
 #include <Eigen/Dense>
 #include <array>

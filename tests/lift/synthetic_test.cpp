@@ -1,7 +1,7 @@
 // The lifting benchmark's ground truth: pose signs on the stand-in body, placement of the built-in room cases,
 // the corruption proportions, the SMPL-X-sized synthetic model and one clean fit.
 #include <gtest/gtest.h>
-#include <torch/torch.h>
+#include <torch/types.h>
 
 #include <Eigen/Geometry>
 #include <algorithm>

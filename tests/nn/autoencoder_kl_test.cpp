@@ -1,7 +1,7 @@
 #include "genzi/nn/autoencoder_kl.h"
 
 #include <gtest/gtest.h>
-#include <torch/torch.h>
+#include <torch/types.h>
 
 #include <algorithm>
 #include <filesystem>

@@ -1,7 +1,7 @@
 #include "genzi/nn/model_check.h"
 
 #include <gtest/gtest.h>
-#include <torch/torch.h>
+#include <torch/types.h>
 
 #include "commands.h"
 #include "genzi/core/atomic_file.h"

@@ -1,7 +1,7 @@
 #include "genzi/nn/unet_2d_condition.h"
 
 #include <gtest/gtest.h>
-#include <torch/torch.h>
+#include <torch/types.h>
 
 #include <nlohmann/json.hpp>
 

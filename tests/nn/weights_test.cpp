@@ -1,7 +1,7 @@
 #include "genzi/nn/weights.h"
 
 #include <gtest/gtest.h>
-#include <torch/torch.h>
+#include <torch/types.h>
 
 #include "genzi/core/tensor_io.h"
 #include "genzi/nn/layers.h"

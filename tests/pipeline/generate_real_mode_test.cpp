@@ -26,7 +26,7 @@ struct TinyModels {
   fs::path sd, pose, clip;
 };
 
-std::string quoted(const fs::path& path) { return "'" + path.string() + "'"; }
+std::string quoted(const fs::path& path) { return fmt::format("'{}'", path.string()); }
 
 const TinyModels& tiny_models() {
   static const TinyModels models = [] {

@@ -125,7 +125,9 @@ TEST(EstimatorLoader, OnnxFileRunsThroughOpenCv) {
   for (std::size_t i = 0; i < min.keypoints.size(); ++i) {
     EXPECT_GE(mean.keypoints[i].score, min.keypoints[i].score) << i;
     // The same argmax; only a keypoint that mmpose marks invalid (score <= 0) moves.
-    if (min.keypoints[i].score > 0) EXPECT_DOUBLE_EQ(mean.keypoints[i].x, min.keypoints[i].x) << i;
+    if (min.keypoints[i].score > 0) {
+      EXPECT_DOUBLE_EQ(mean.keypoints[i].x, min.keypoints[i].x) << i;
+    }
   }
 }
 

@@ -1,7 +1,7 @@
 #include "genzi/pose2d/estimator.h"
 
 #include <gtest/gtest.h>
-#include <torch/torch.h>
+#include <torch/types.h>
 
 #include <cmath>
 

@@ -1,7 +1,9 @@
 #include "genzi/scene/sdf_torch.h"
 
 #include <gtest/gtest.h>
-#include <torch/torch.h>
+#include <torch/types.h>
+#include <torch/autograd.h>
+#include <torch/cuda.h>
 
 #include <cmath>
 #include <limits>

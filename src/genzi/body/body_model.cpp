@@ -1,6 +1,6 @@
 #include "genzi/body/body_model.h"
 
-#include <torch/torch.h>
+#include <torch/types.h>
 
 #include <string>
 

@@ -1,6 +1,6 @@
 #include "genzi/body/export.h"
 
-#include <torch/torch.h>
+#include <torch/types.h>
 
 #include <algorithm>
 #include <array>

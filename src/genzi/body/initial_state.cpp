@@ -1,6 +1,6 @@
 #include "genzi/body/initial_state.h"
 
-#include <torch/torch.h>
+#include <torch/types.h>
 
 #include <Eigen/Geometry>
 #include <cmath>

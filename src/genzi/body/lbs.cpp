@@ -1,6 +1,6 @@
 #include "genzi/body/lbs.h"
 
-#include <torch/torch.h>
+#include <torch/types.h>
 
 #include <algorithm>
 

@@ -1,6 +1,6 @@
 #include "genzi/body/robust.h"
 
-#include <torch/torch.h>
+#include <torch/types.h>
 
 #include <string>
 

@@ -1,6 +1,6 @@
 #include "genzi/body/rotations.h"
 
-#include <torch/torch.h>
+#include <torch/types.h>
 
 #include <string>
 
@@ -88,10 +88,10 @@ at::Tensor rotation_6d_to_matrix(const at::Tensor& six_d) {
   const at::Tensor block = six_d.reshape(shape);  // (..., 3, 2), row-major
   const at::Tensor a1 = block.select(-1, 0);
   const at::Tensor a2 = block.select(-1, 1);
-  namespace F = torch::nn::functional;
-  const auto unit = F::NormalizeFuncOptions().dim(-1);
-  const at::Tensor b1 = F::normalize(a1, unit);
-  const at::Tensor b2 = F::normalize(a2 - (b1 * a2).sum(-1, true) * b1, unit);
+  // torch.nn.functional.normalize(x, dim=-1): x / max(||x||, 1e-12), as the Python side computes it.
+  const auto normalize = [](const at::Tensor& x) { return x / x.norm(2, -1, true).clamp_min(1e-12); };
+  const at::Tensor b1 = normalize(a1);
+  const at::Tensor b2 = normalize(a2 - (b1 * a2).sum(-1, true) * b1);
   const at::Tensor b3 = at::linalg_cross(b1, b2, -1);
   return at::stack({b1, b2, b3}, -1);
 }

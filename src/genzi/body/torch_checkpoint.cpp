@@ -1,7 +1,7 @@
 #include "genzi/body/torch_checkpoint.h"
 
 #include <caffe2/serialize/inline_container.h>
-#include <torch/torch.h>
+#include <torch/types.h>
 
 #include <array>
 #include <cstring>

@@ -1,6 +1,6 @@
 #include "genzi/body/vposer.h"
 
-#include <torch/torch.h>
+#include <torch/types.h>
 
 #include <algorithm>
 #include <cctype>

@@ -1,6 +1,6 @@
 #include "genzi/imagine/diffusion_inpainter.h"
 
-#include <torch/torch.h>
+#include <torch/types.h>
 
 #include "genzi/core/error.h"
 #include "genzi/imagine/dynamic_mask_observer.h"

@@ -1,6 +1,6 @@
 #include "genzi/imagine/inpaint_masks.h"
 
-#include <torch/torch.h>
+#include <torch/types.h>
 
 #include <opencv2/imgproc.hpp>
 

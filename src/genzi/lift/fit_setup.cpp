@@ -1,6 +1,7 @@
 #include "genzi/lift/fit_setup.h"
 
-#include <torch/torch.h>
+#include <torch/types.h>
+#include <torch/utils.h>
 
 #include <Eigen/Geometry>
 #include <Eigen/SVD>

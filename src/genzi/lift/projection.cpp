@@ -1,6 +1,6 @@
 #include "genzi/lift/projection.h"
 
-#include <torch/torch.h>
+#include <torch/types.h>
 
 #include <string>
 

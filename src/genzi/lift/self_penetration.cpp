@@ -3,7 +3,8 @@
 // CPU's is cone_penalty_cpu.cpp).
 #include "genzi/lift/self_penetration.h"
 
-#include <torch/torch.h>
+#include <fmt/format.h>
+#include <torch/types.h>
 
 #include <string>
 
@@ -18,13 +19,13 @@ namespace {
 std::string shape_of(const at::Tensor& t) {
   if (!t.defined()) return "undefined";
   std::string s = "(";
-  for (int64_t d = 0; d < t.dim(); ++d) s += (d ? ", " : "") + std::to_string(t.size(d));
+  for (int64_t d = 0; d < t.dim(); ++d) s += fmt::format("{}{}", d ? ", " : "", t.size(d));
   return s + ")";
 }
 
 void require_rows(const at::Tensor& t, int64_t width, const char* name, bool floating) {
   require(t.defined() && t.dim() == 2 && t.size(1) == width, std::string(name) + " has the wrong shape",
-          {.field = name, .value = shape_of(t), .expected = "(N, " + std::to_string(width) + ")"});
+          {.field = name, .value = shape_of(t), .expected = fmt::format("(N, {})", width)});
   require(floating ? t.is_floating_point() : !t.is_floating_point() && t.scalar_type() != at::kBool,
           std::string(name) + " has the wrong dtype",
           {.field = name, .value = std::string(c10::toString(t.scalar_type())),
@@ -36,7 +37,7 @@ void require_options(const SelfPenetrationOptions& options) {
           {.field = "sigma", .value = std::to_string(options.sigma), .expected = "> 0"});
   require(options.linear_max > options.sigma, "the linear range must reach beyond the cone",
           {.field = "linear_max", .value = std::to_string(options.linear_max),
-           .expected = "> sigma = " + std::to_string(options.sigma)});
+           .expected = fmt::format("> sigma = {}", options.sigma)});
   require(options.max_collisions >= 0, "the per-face collision buffer cannot be negative",
           {.field = "max_collisions", .value = std::to_string(options.max_collisions), .expected = ">= 0"});
 }
@@ -104,13 +105,13 @@ BodyPartAdjacency body_part_adjacency(const at::Tensor& lbs_weights, const at::T
   const int64_t num_joints = lbs_weights.size(1);
   require(parents.defined() && parents.dim() == 1 && parents.size(0) == num_joints,
           "there must be one parent per joint",
-          {.field = "parents", .value = shape_of(parents), .expected = "(" + std::to_string(num_joints) + ")"});
+          {.field = "parents", .value = shape_of(parents), .expected = fmt::format("({})", num_joints)});
   const at::Tensor face_indices = faces.to(at::kCPU, at::kLong);
   const int64_t num_vertices = lbs_weights.size(0);
   require(face_indices.numel() == 0 ||
               (face_indices.min().item<int64_t>() >= 0 && face_indices.max().item<int64_t>() < num_vertices),
           "face refers to a vertex that has no skinning weights",
-          {.field = "faces", .expected = "indices in [0, " + std::to_string(num_vertices) + ")"});
+          {.field = "faces", .expected = fmt::format("indices in [0, {})", num_vertices)});
 
   const at::Tensor weights = lbs_weights.detach().to(at::kCPU, at::kDouble);
   const at::Tensor summed = weights.index_select(0, face_indices.reshape(-1)).view({-1, 3, num_joints}).sum(1);
@@ -121,8 +122,8 @@ BodyPartAdjacency body_part_adjacency(const at::Tensor& lbs_weights, const at::T
   for (int64_t j = 0; j < num_joints; ++j) {
     const int64_t p = result.parents[static_cast<std::size_t>(j)];
     require(p >= -1 && p < num_joints, "a parent is not a joint",
-            {.field = "parents[" + std::to_string(j) + "]", .value = std::to_string(p),
-             .expected = "-1 or a joint index below " + std::to_string(num_joints)});
+            {.field = fmt::format("parents[{}]", j), .value = std::to_string(p),
+             .expected = fmt::format("-1 or a joint index below {}", num_joints)});
   }
   return result;
 }
@@ -156,12 +157,12 @@ CollisionFilter part_filter(const SelfPenetrationOptions& options, const BodyPar
   require(parts != nullptr && parts->face_parts.defined() && parts->face_parts.numel() == num_faces,
           "filtering adjacent parts needs one part label per face (body_part_adjacency)",
           {.field = "parts", .value = parts && parts->face_parts.defined() ? shape_of(parts->face_parts) : "none",
-           .expected = "(" + std::to_string(num_faces) + ")"});
+           .expected = fmt::format("({})", num_faces)});
   labels = parts->face_parts.to(at::kCPU, at::kLong).contiguous();
   const int64_t num_parts = static_cast<int64_t>(parts->parents.size());
   require(labels.min().item<int64_t>() >= 0 && labels.max().item<int64_t>() < num_parts,
           "a face's part has no parent entry",
-          {.field = "parts.face_parts", .expected = "labels in [0, " + std::to_string(num_parts) + ")"});
+          {.field = "parts.face_parts", .expected = fmt::format("labels in [0, {})", num_parts)});
   return [labels = labels.data_ptr<int64_t>(), &parents = parts->parents](int64_t a, int64_t b) {
     const int64_t pa = labels[a], pb = labels[b];
     return pa != pb && parents[static_cast<std::size_t>(pa)] != pb && parents[static_cast<std::size_t>(pb)] != pa;
@@ -170,8 +171,8 @@ CollisionFilter part_filter(const SelfPenetrationOptions& options, const BodyPar
 
 SelfCollisions to_self_collisions(const TriangleCollisions& found, int64_t capacity) {
   if (found.dropped > 0) {
-    log::debug("self-collision buffer full (" + std::to_string(capacity) + " pairs): " +
-               std::to_string(found.dropped) + " intersecting pairs dropped");
+    log::debug(fmt::format("self-collision buffer full ({} pairs): {} intersecting pairs dropped", capacity,
+                           found.dropped));
   }
   SelfCollisions result;
   result.pairs = torch::empty({static_cast<int64_t>(found.pairs.size()), 2}, torch::kLong);
@@ -231,7 +232,7 @@ at::Tensor self_penetration_energy(const at::Tensor& vertices, const at::Tensor&
   const int64_t num_faces = faces.size(0);
   require(pairs.min().item<int64_t>() >= 0 && pairs.max().item<int64_t>() < num_faces,
           "a collision pair names a face that does not exist",
-          {.field = "pairs", .expected = "face indices in [0, " + std::to_string(num_faces) + ")"});
+          {.field = "pairs", .expected = fmt::format("face indices in [0, {})", num_faces)});
 
   const auto device = vertices.device();
   // Each pair both ways round, (a, b) then (b, a), so that one cone_penalty call covers both directions: its
@@ -245,7 +246,7 @@ at::Tensor self_penetration_energy(const at::Tensor& vertices, const at::Tensor&
     require(pair_faces.numel() == 0 ||
                 (pair_faces.min().item<int64_t>() >= 0 && pair_faces.max().item<int64_t>() < num_vertices),
             "a face of a collision pair refers to a vertex that does not exist",
-            {.field = "faces", .expected = "indices in [0, " + std::to_string(num_vertices) + ")"});
+            {.field = "faces", .expected = fmt::format("indices in [0, {})", num_vertices)});
     return cone_penalty_on_cpu(vertices, pair_faces.view({-1, 2, 3}), options);
   }
   const at::Tensor triangles = vertices.index_select(0, pair_faces.reshape(-1)).view({-1, 2, 3, 3});

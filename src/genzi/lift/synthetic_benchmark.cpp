@@ -1,6 +1,6 @@
 #include "genzi/lift/synthetic_benchmark.h"
 
-#include <torch/torch.h>
+#include <torch/types.h>
 
 #include <algorithm>
 #include <chrono>

@@ -1,6 +1,6 @@
 #include "genzi/nn/clip_scorer.h"
 
-#include <torch/torch.h>
+#include <torch/types.h>
 
 #include <numeric>
 

@@ -1,6 +1,6 @@
 #include "genzi/pipeline/generate.h"
 
-#include <torch/torch.h>
+#include <torch/types.h>
 
 #include <algorithm>
 #include <chrono>

@@ -1,6 +1,6 @@
 #include "genzi/pipeline/hypothesis_fit.h"
 
-#include <torch/torch.h>
+#include <torch/types.h>
 
 #include <fmt/format.h>
 

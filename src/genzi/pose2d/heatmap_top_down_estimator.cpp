@@ -1,6 +1,7 @@
 #include "genzi/pose2d/heatmap_top_down_estimator.h"
 
-#include <torch/torch.h>
+#include <torch/types.h>
+#include <torch/utils.h>
 
 #include "genzi/body/keypoint_tables.h"
 #include "genzi/core/error.h"
