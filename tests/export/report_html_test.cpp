@@ -9,7 +9,6 @@
 #include <cstdlib>
 #include <filesystem>
 #include <limits>
-#include <regex>
 #include <sstream>
 
 #include "genzi/core/atomic_file.h"
@@ -99,19 +98,31 @@ TEST(ReportHtml, LinksEveryImageAndFileByEscapedRelativePath) {
   EXPECT_NE(page.find("href=\"results/body.obj\">mesh</a>"), std::string::npos);
 }
 
+// Every value of `name="..."` in html, in order. A plain search: std::regex here set off GCC 12's
+// -Wmaybe-uninitialized inside libstdc++ in the sanitizer build.
+std::vector<std::string> attribute_values(const std::string& html, const std::string& name) {
+  std::vector<std::string> values;
+  const std::string opening = name + "=\"";
+  for (size_t at = html.find(opening); at != std::string::npos; at = html.find(opening, at + 1)) {
+    const size_t begin = at + opening.size();
+    values.push_back(html.substr(begin, html.find('"', begin) - begin));
+  }
+  return values;
+}
+
 TEST(ReportHtml, NamesNoNetworkResource) {
   ReportData data = sample_report();
   // A path that looks like a URL stays a relative file name: its ':' is percent-encoded.
   data.view_images.push_back("http://example.com/x.png");
   data.results[0].files.emplace_back("odd", "https://example.com/y.npz");
   const std::string page = render_report_html(data);
-  const std::regex attribute(R"re((src|href|xmlns)="([^"]*)")re");
   size_t attributes = 0;
-  for (auto it = std::sregex_iterator(page.begin(), page.end(), attribute); it != std::sregex_iterator(); ++it) {
-    const std::string value = (*it)[2];
-    EXPECT_EQ(value.find("://"), std::string::npos) << value;
-    EXPECT_NE(value.rfind("//", 0), 0u) << value;
-    ++attributes;
+  for (const char* name : {"src", "href", "xmlns"}) {
+    for (const std::string& value : attribute_values(page, name)) {
+      EXPECT_EQ(value.find("://"), std::string::npos) << value;
+      EXPECT_NE(value.rfind("//", 0), 0u) << value;
+      ++attributes;
+    }
   }
   EXPECT_GT(attributes, 10u);
   EXPECT_NE(page.find("src=\"http%3A//example.com/x.png\""), std::string::npos);
@@ -140,9 +151,11 @@ TEST(ReportHtml, BannerSaysPlainlyWhetherAnImageModelWasUsed) {
 
 std::vector<std::string> polylines_of(const std::string& page, const std::string& term) {
   std::vector<std::string> points;
-  const std::regex pattern("<polyline class=\"curve\" data-term=\"" + term + "\" style=\"[^\"]*\" points=\"([^\"]*)\"");
-  for (auto it = std::sregex_iterator(page.begin(), page.end(), pattern); it != std::sregex_iterator(); ++it)
-    points.push_back((*it)[1]);
+  const std::string opening = "<polyline class=\"curve\" data-term=\"" + term + "\" ";
+  for (size_t at = page.find(opening); at != std::string::npos; at = page.find(opening, at + 1)) {
+    const std::vector<std::string> values = attribute_values(page.substr(at, page.find('>', at) - at), "points");
+    if (!values.empty()) points.push_back(values.front());
+  }
   return points;
 }
 
