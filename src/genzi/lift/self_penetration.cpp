@@ -37,7 +37,7 @@ void require_options(const SelfPenetrationOptions& options) {
           {.field = "sigma", .value = std::to_string(options.sigma), .expected = "> 0"});
   require(options.linear_max > options.sigma, "the linear range must reach beyond the cone",
           {.field = "linear_max", .value = std::to_string(options.linear_max),
-           .expected = fmt::format("> sigma = {}", options.sigma)});
+           .expected = "> sigma = " + std::to_string(options.sigma)});
   require(options.max_collisions >= 0, "the per-face collision buffer cannot be negative",
           {.field = "max_collisions", .value = std::to_string(options.max_collisions), .expected = ">= 0"});
 }
