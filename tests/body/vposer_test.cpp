@@ -104,11 +104,14 @@ TEST(Vposer, MatchesTheNumpyOracleFromEveryFormat) {
   const VposerPose decoded = from_ckpt.decode(z);
   ASSERT_EQ(decoded.pose_body_matrot.sizes(), (at::IntArrayRef{8, 21, 3, 3}));
   ASSERT_EQ(decoded.pose_body.sizes(), (at::IntArrayRef{8, 21, 3}));
-  EXPECT_LT(max_abs(decoded.pose_body_matrot, member(oracle, "matrot")), 1e-5);
-  EXPECT_LT(max_abs(decoded.pose_body, member(oracle, "aa")), 1e-5);
+  // float32 against the oracle's float64: the decoder's 512-wide sums round differently with the thread count
+  // (1.07e-5 at most on two threads, under 1e-5 on one), so the bound leaves room for both.
+  constexpr double kFloat32Tolerance = 2e-5;
+  EXPECT_LT(max_abs(decoded.pose_body_matrot, member(oracle, "matrot")), kFloat32Tolerance);
+  EXPECT_LT(max_abs(decoded.pose_body, member(oracle, "aa")), kFloat32Tolerance);
   const VposerPosterior posterior = from_ckpt.encode(pose);
-  EXPECT_LT(max_abs(posterior.mean, member(oracle, "mean")), 1e-5);
-  EXPECT_LT(max_abs(posterior.scale, member(oracle, "scale")), 1e-5);
+  EXPECT_LT(max_abs(posterior.mean, member(oracle, "mean")), kFloat32Tolerance);
+  EXPECT_LT(max_abs(posterior.scale, member(oracle, "scale")), kFloat32Tolerance);
   EXPECT_TRUE(torch::equal(from_ckpt.encode(pose.view({8, 21, 3})).mean, posterior.mean));
   EXPECT_LT(max_abs(from_ckpt.decode(z.narrow(0, 2, 1)).pose_body[0], decoded.pose_body[2]), 1e-5);  // batch of 1
 
