@@ -8,7 +8,7 @@
 // hence the max with the value read before the reset).
 //
 //   genzi_nn_bench --model DIR --what unet|vae_encode|vae_decode|inpaint50 [--dtype fp32|bf16] [--threads N]
-//                  [--repeats R] [--warmup W] [--latent SIDE] [--seed S] [--steps N] [--score-mib M] [--profile]
+//                  [--repeats R] [--warmup W] [--latent SIDE] [--seed S] [--steps N] [--score-kib K] [--profile]
 //
 // Inputs are drawn after at::manual_seed(seed) in float32, in diffusers_bench.py's order (the default CPU
 // generator gives the same numbers in both), then cast to the dtype. bf16 loads the weights as bfloat16.
@@ -64,14 +64,14 @@ struct Options {
   std::int64_t latent = 64;
   std::uint64_t seed = 0;
   int steps = 50;
-  std::int64_t score_mib = 0;  // attention score chunk budget; 0: the library default
+  std::int64_t score_kib = 0;  // attention score block budget per thread; 0: the library default
   bool profile = false;
 };
 
 [[noreturn]] void usage(const std::string& problem) {
   std::cerr << "genzi_nn_bench: " << problem << "\n"
             << "usage: genzi_nn_bench --model DIR --what unet|vae_encode|vae_decode|inpaint50 [--dtype fp32|bf16]\n"
-               "       [--threads N] [--repeats R] [--warmup W] [--latent SIDE] [--seed S] [--steps N] [--score-mib M] [--profile]\n";
+               "       [--threads N] [--repeats R] [--warmup W] [--latent SIDE] [--seed S] [--steps N] [--score-kib K] [--profile]\n";
   std::exit(2);
 }
 
@@ -95,7 +95,7 @@ Options parse(int argc, char** argv) {
       else if (flag == "--latent") o.latent = std::stoll(value);
       else if (flag == "--seed") o.seed = std::stoull(value);
       else if (flag == "--steps") o.steps = std::stoi(value);
-      else if (flag == "--score-mib") o.score_mib = std::stoll(value);
+      else if (flag == "--score-kib") o.score_kib = std::stoll(value);
       else usage("unknown option " + flag);
     } catch (const std::logic_error&) {
       usage(flag + " takes a number, not " + value);
@@ -221,11 +221,11 @@ json bench_module(const Options& o, at::ScalarType dtype) {
   const Clock::time_point load_start = Clock::now();
   if (o.what == "unet") {
     unet.emplace(genzi::nn::load_unet_2d_condition(o.model / "unet", dtype));
-    if (o.score_mib > 0) unet->set_max_score_bytes(o.score_mib << 20);
+    if (o.score_kib > 0) unet->set_max_score_bytes(o.score_kib << 10);
     tensors = tensor_count(o.model / "unet");
   } else {
     vae.emplace(genzi::nn::load_autoencoder_kl(o.model / "vae", dtype));
-    if (o.score_mib > 0) vae->set_attention_max_score_bytes(o.score_mib << 20);
+    if (o.score_kib > 0) vae->set_attention_max_score_bytes(o.score_kib << 10);
     tensors = tensor_count(o.model / "vae");
   }
   const double load_s = seconds_since(load_start);

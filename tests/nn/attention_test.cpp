@@ -1,6 +1,8 @@
 #include "genzi/nn/attention.h"
 
+#include <ATen/Parallel.h>
 #include <gtest/gtest.h>
+#include <omp.h>
 #include <torch/types.h>
 
 #include <cmath>
@@ -52,6 +54,26 @@ TEST(Attention, UpcastKeepsBfloat16InputsAccurate) {
   const at::Tensor out = attention(q.to(at::kBFloat16), k.to(at::kBFloat16), v.to(at::kBFloat16), {.scale = 0.35, .upcast = true});
   EXPECT_EQ(out.scalar_type(), at::kBFloat16);
   EXPECT_LT((out.to(at::kFloat) - full_attention(q, k, v, 0.35)).abs().max().item<double>(), 0.05);
+}
+
+// The row blocks run on two threads (the tests otherwise run on one), with a mask, probabilities and an odd
+// row count per block; afterwards BLAS and ATen still see two threads.
+TEST(Attention, TwoThreadsGiveTheSameResultAndLeaveTheThreadCount) {
+  const int threads_before = at::get_num_threads();
+  at::set_num_threads(2);
+  at::manual_seed(5);
+  const at::Tensor q = at::randn({1, 3, 45, 8}), k = at::randn({1, 3, 23, 8}), v = at::randn({1, 3, 23, 6});
+  const at::Tensor mask = at::randn({1, 1, 45, 23});
+  at::Tensor probs;
+  const at::Tensor out = attention(q, k, v, {.scale = 0.3, .mask = mask, .max_score_bytes = 7 * 23 * 4, .head_mean_probs = &probs});
+  const int blas_threads_after = omp_get_max_threads();
+  const int aten_threads_after = at::get_num_threads();
+  at::set_num_threads(threads_before);
+  EXPECT_LT((out - full_attention(q, k, v, 0.3, mask)).abs().max().item<double>(), 1e-6);
+  const at::Tensor expected = at::softmax(at::matmul(q, k.transpose(-1, -2)) * 0.3 + mask, -1).mean(1);
+  EXPECT_LT((probs - expected).abs().max().item<double>(), 1e-6);
+  EXPECT_EQ(blas_threads_after, 2);
+  EXPECT_EQ(aten_threads_after, 2);
 }
 
 TEST(Attention, HeadsSplitAndMergeBack) {

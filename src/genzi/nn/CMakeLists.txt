@@ -8,7 +8,11 @@ set(GENZI_NN_SOURCES
 set(GENZI_NN_TORCH_SOURCES
   weights.cpp layers.cpp attention.cpp resnet_block.cpp device_dtype.cpp
 )
-set(GENZI_NN_DEPS genzi_core)
+# libgomp, torch's own OpenMP runtime: attention runs its row blocks on the intra-op threads and keeps each thread's
+# BLAS calls single-threaded (OpenBLAS reads omp_get_max_threads()). Linked only: compiling with -fopenmp would
+# set _OPENMP and make every source miss the torch precompiled header.
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+set(GENZI_NN_DEPS genzi_core "$<LINK_ONLY:${OpenMP_gomp_LIBRARY}>")
 # --- end model folders, weights, layers, attention ---
 
 # --- CLIP tokenizer ---

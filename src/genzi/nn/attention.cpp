@@ -1,10 +1,27 @@
 #include "genzi/nn/attention.h"
 
+#include <ATen/Parallel.h>
+#include <omp.h>
+
 #include <algorithm>
 #include <limits>
 #include <vector>
 
 namespace genzi::nn {
+namespace {
+
+std::int64_t ceil_div(std::int64_t a, std::int64_t b) { return (a + b - 1) / b; }
+
+// Rows per query block: the scores of one block and one head fit the byte budget, and there are at least two
+// blocks per thread so that no core idles on a small batch.
+std::int64_t rows_per_block(std::int64_t batch, std::int64_t queries, std::int64_t keys, std::int64_t element_bytes,
+                            std::int64_t max_score_bytes) {
+  const std::int64_t by_budget = max_score_bytes / std::max<std::int64_t>(keys * element_bytes, 1);
+  const std::int64_t blocks_for_threads = ceil_div(2 * at::get_num_threads(), batch);
+  return std::clamp<std::int64_t>(std::min(by_budget, ceil_div(queries, blocks_for_threads)), 1, queries);
+}
+
+}  // namespace
 
 at::Tensor split_heads(const at::Tensor& x, std::int64_t heads) {
   const std::int64_t batch = x.size(0), tokens = x.size(1), width = x.size(2);
@@ -18,56 +35,61 @@ at::Tensor merge_heads(const at::Tensor& x) {
 
 at::Tensor attention(const at::Tensor& q, const at::Tensor& k, const at::Tensor& v, const AttentionOptions& options) {
   const std::int64_t batch = q.size(0), heads = q.size(1), queries = q.size(2), keys = k.size(2), dim = q.size(3);
-  const std::int64_t groups = batch * heads;
+  const std::int64_t value_dim = v.size(3);
   const at::ScalarType score_type = options.upcast ? at::kFloat : q.scalar_type();
-  const std::int64_t row_bytes = groups * keys * static_cast<std::int64_t>(at::elementSize(score_type));
-  const std::int64_t chunk = std::clamp<std::int64_t>(options.max_score_bytes / std::max<std::int64_t>(row_bytes, 1), 1, queries);
-
-  // Heads as one contiguous batch of matrices, so that every product below is a plain batched GEMM without hidden
-  // copies. The scale goes into q once (as diffusers' baddbmm folds it into the product) rather than over every
-  // score.
   const at::TensorOptions score_options = q.options().dtype(score_type);
+  const std::int64_t rows = rows_per_block(batch, queries, keys, static_cast<std::int64_t>(at::elementSize(score_type)),
+                                           options.max_score_bytes);
+  const std::int64_t blocks = ceil_div(queries, rows);
+
+  // Contiguous [B·H, N, D] operands, so each head's products are plain GEMMs on row blocks. The scale goes into q
+  // once (as diffusers' baddbmm folds it into the product) rather than over every score.
   at::Tensor qs = at::empty({batch, heads, queries, dim}, score_options);
   qs.copy_(q);
   if (options.scale != 1.0) qs.mul_(options.scale);
-  qs = qs.view({groups, queries, dim});
-  const at::Tensor kt = k.to(score_type).contiguous().view({groups, keys, dim}).transpose(1, 2);
-  const at::Tensor vs = v.contiguous().view({groups, keys, dim});
-  at::Tensor out = at::empty({groups, queries, dim}, v.options());
+  qs = qs.view({batch * heads, queries, dim});
+  const at::Tensor ks = k.to(score_type).contiguous().view({batch * heads, keys, dim});
+  const at::Tensor vs = v.contiguous().view({batch * heads, keys, value_dim});
+  const at::Tensor mask = options.mask.defined() ? options.mask.to(score_type).expand({batch, heads, queries, keys})
+                                                 : at::Tensor{};
+  at::Tensor out = at::empty({batch * heads, queries, value_dim}, v.options());
+  // Summed in float32 whatever the score type, as a mean over heads would accumulate.
+  at::Tensor head_sum =
+      options.head_mean_probs != nullptr ? at::zeros({batch, queries, keys}, score_options.dtype(at::kFloat)) : at::Tensor{};
 
-  // One score and one probability buffer for every chunk: fresh 64 MiB allocations per chunk cost page faults.
-  const at::Tensor score_buffer = at::empty({groups * chunk * keys}, score_options);
-  const at::Tensor prob_buffer = at::empty({groups * chunk * keys}, score_options);
-  std::vector<at::Tensor> probabilities;
-  for (std::int64_t begin = 0; begin < queries; begin += chunk) {
-    const std::int64_t n = std::min(chunk, queries - begin);
-    at::Tensor scores = score_buffer.narrow(0, 0, groups * n * keys).view({groups, n, keys});
-    at::bmm_out(scores, qs.narrow(1, begin, n), kt);
-    const at::Tensor scores4 = scores.view({batch, heads, n, keys});
-    if (options.mask.defined()) {
-      const at::Tensor mask = options.mask.dim() >= 2 && options.mask.size(-2) == queries
-                                  ? options.mask.slice(-2, begin, begin + n)
-                                  : options.mask;
-      scores4.add_(mask.to(score_type));
+  // One task per (batch element, query block), its heads one after another: a block's scores (the byte budget,
+  // about 2 MiB) stay in cache from the product through the softmax into the second product, where whole-batch
+  // chunks went through memory three times. The threads split the tasks, so each product runs on one thread:
+  // OpenBLAS reads the OpenMP thread count, which inside the region is set to 1 for this thread only.
+  at::parallel_for(0, batch * blocks, 1, [&](std::int64_t first, std::int64_t last) {
+    if (at::in_parallel_region()) omp_set_num_threads(1);
+    const at::Tensor score_block = at::empty({rows, keys}, score_options);
+    for (std::int64_t task = first; task < last; ++task) {
+      const std::int64_t b = task / blocks, begin = (task % blocks) * rows, n = std::min(rows, queries - begin);
+      at::Tensor scores = score_block.narrow(0, 0, n);
+      for (std::int64_t h = 0; h < heads; ++h) {
+        const std::int64_t g = b * heads + h;
+        at::mm_out(scores, qs.select(0, g).narrow(0, begin, n), ks.select(0, g).t());
+        if (mask.defined()) scores.add_(mask.select(0, b).select(0, h).narrow(0, begin, n));
+        if (options.causal) {
+          const at::TensorOptions index_options = at::TensorOptions().dtype(at::kLong).device(scores.device());
+          const at::Tensor query_index = at::arange(begin, begin + n, index_options).unsqueeze(1);
+          scores.masked_fill_(at::arange(keys, index_options).unsqueeze(0) > query_index,
+                              -std::numeric_limits<float>::infinity());
+        }
+        at::_softmax_out(scores, scores, -1, /*half_to_float=*/false);
+        if (head_sum.defined()) head_sum.select(0, b).narrow(0, begin, n).add_(scores);
+        at::Tensor block_out = out.select(0, g).narrow(0, begin, n);
+        if (scores.scalar_type() == vs.scalar_type()) {
+          at::mm_out(block_out, scores, vs.select(0, g));
+        } else {
+          block_out.copy_(at::mm(scores.to(vs.scalar_type()), vs.select(0, g)));
+        }
+      }
     }
-    if (options.causal) {
-      const at::TensorOptions index_options = at::TensorOptions().dtype(at::kLong).device(scores.device());
-      const at::Tensor rows = at::arange(begin, begin + n, index_options).unsqueeze(1);
-      const at::Tensor cols = at::arange(keys, index_options).unsqueeze(0);
-      scores4.masked_fill_(cols > rows, -std::numeric_limits<float>::infinity());
-    }
-    at::Tensor probs = prob_buffer.narrow(0, 0, groups * n * keys).view({groups, n, keys});
-    at::_softmax_out(probs, scores, -1, /*half_to_float=*/false);
-    if (options.head_mean_probs != nullptr) probabilities.push_back(probs.view({batch, heads, n, keys}).mean(1));
-    at::Tensor chunk_out = out.narrow(1, begin, n);
-    if (probs.scalar_type() == vs.scalar_type()) {
-      at::bmm_out(chunk_out, probs, vs);
-    } else {
-      chunk_out.copy_(at::bmm(probs.to(vs.scalar_type()), vs));
-    }
-  }
-  if (options.head_mean_probs != nullptr) *options.head_mean_probs = at::cat(probabilities, 1);
-  return out.view({batch, heads, queries, dim});
+  });
+  if (head_sum.defined()) *options.head_mean_probs = head_sum.div_(static_cast<double>(heads)).to(score_type);
+  return out.view({batch, heads, queries, value_dim});
 }
 
 }  // namespace genzi::nn

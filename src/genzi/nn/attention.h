@@ -1,19 +1,23 @@
 #pragma once
 // Scaled dot-product attention without fused kernels (libtorch 1.13 has none): queries are processed in
-// chunks so the score matrix held at once stays under a byte budget (at 512², SD's 4096×4096 scores per head
-// would otherwise take 1 GiB for a CFG batch). Cross-attention can hand back its probabilities for capture.
+// blocks of rows, one head at a time, so the scores held at once stay under a byte budget per thread (at 512²,
+// SD's 4096×4096 scores per head would otherwise take 1 GiB for a CFG batch) and stay in cache between the two
+// products. Cross-attention can hand back its probabilities for capture.
 #include <ATen/ATen.h>
 
 #include <cstdint>
 
 namespace genzi::nn {
 
+// 128 query rows against 4096 keys in float32: a block's scores fit the L2 and L3 caches of a core.
+inline constexpr std::int64_t kDefaultMaxScoreBytes = std::int64_t{2} << 20;
+
 struct AttentionOptions {
   double scale = 1.0;           // applied to q·kᵀ (usually 1/√head_dim)
   at::Tensor mask{};            // additive, broadcastable to [B, H, Nq, Nk]; undefined for none
   bool causal = false;          // query i sees keys 0..i (CLIP's text tower)
   bool upcast = false;          // scores and softmax in float32 whatever the input dtype (diffusers' upcast_attention)
-  std::int64_t max_score_bytes = std::int64_t{64} << 20;
+  std::int64_t max_score_bytes = kDefaultMaxScoreBytes;  // the scores of one query block and one head
   at::Tensor* head_mean_probs = nullptr;  // when set: the softmax probabilities averaged over heads, [B, Nq, Nk]
 };
 

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "genzi/nn/attention.h"
 #include "genzi/nn/json_config.h"
 #include "genzi/nn/layers.h"
 #include "genzi/nn/resnet_block.h"
@@ -114,7 +115,7 @@ class AutoencoderKL {
   // The image for unscaled latents z (diffusers' AutoencoderKL.decode).
   at::Tensor decode_z(const at::Tensor& z) const;
 
-  // The mid-block attention's score budget per chunk of queries (see attention.h); 4096 positions at 512².
+  // The mid-block attention's score budget per block of queries (see attention.h); 4096 positions at 512².
   void set_attention_max_score_bytes(std::int64_t bytes) { max_score_bytes_ = bytes; }
 
  private:
@@ -124,7 +125,7 @@ class AutoencoderKL {
   VaeDecoder decoder_;
   std::optional<Conv2d> quant_conv_;
   std::optional<Conv2d> post_quant_conv_;
-  std::int64_t max_score_bytes_ = std::int64_t{64} << 20;
+  std::int64_t max_score_bytes_ = kDefaultMaxScoreBytes;
 };
 
 // A diffusers vae/ folder (config.json + diffusion_pytorch_model[.variant].safetensors), weights in `dtype`

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "genzi/nn/attention.h"
 #include "genzi/nn/layers.h"
 
 namespace genzi::nn {
@@ -62,7 +63,7 @@ struct Transformer2D {
   std::optional<Linear> proj_in_linear, proj_out_linear;
   std::optional<Conv2d> proj_in_conv, proj_out_conv;
   std::vector<BasicTransformerBlock> blocks;
-  std::int64_t max_score_bytes = std::int64_t{64} << 20;
+  std::int64_t max_score_bytes = kDefaultMaxScoreBytes;
   // x: [B, C, h, w], context: [B, T, ctx] -> [B, C, h, w].
   at::Tensor operator()(const at::Tensor& x, const at::Tensor& context, CrossAttentionCapture* capture = nullptr) const;
 };

@@ -67,7 +67,7 @@ class UNet2DCondition {
   const UNet2DConditionConfig& config() const { return config_; }
   at::ScalarType dtype() const { return conv_in_.weight.scalar_type(); }
   at::Device device() const { return conv_in_.weight.device(); }
-  // The byte budget of one attention score chunk (see AttentionOptions::max_score_bytes).
+  // The byte budget of one attention score block (see AttentionOptions::max_score_bytes).
   void set_max_score_bytes(std::int64_t bytes);
 
   // sample: [B, in_channels, h, w] (any h, w: odd sizes upsample to the skip's size as diffusers does),
