@@ -2,7 +2,6 @@
 
 #include <ATen/Parallel.h>
 #include <gtest/gtest.h>
-#include <omp.h>
 #include <torch/types.h>
 
 #include <cmath>
@@ -57,7 +56,7 @@ TEST(Attention, UpcastKeepsBfloat16InputsAccurate) {
 }
 
 // The row blocks run on two threads (the tests otherwise run on one), with a mask, probabilities and an odd
-// row count per block; afterwards BLAS and ATen still see two threads.
+// row count per block; afterwards ATen still sees two threads (it reads OpenMP's thread count, as OpenBLAS does).
 TEST(Attention, TwoThreadsGiveTheSameResultAndLeaveTheThreadCount) {
   const int threads_before = at::get_num_threads();
   at::set_num_threads(2);
@@ -66,14 +65,12 @@ TEST(Attention, TwoThreadsGiveTheSameResultAndLeaveTheThreadCount) {
   const at::Tensor mask = at::randn({1, 1, 45, 23});
   at::Tensor probs;
   const at::Tensor out = attention(q, k, v, {.scale = 0.3, .mask = mask, .max_score_bytes = 7 * 23 * 4, .head_mean_probs = &probs});
-  const int blas_threads_after = omp_get_max_threads();
-  const int aten_threads_after = at::get_num_threads();
+  const int threads_after = at::get_num_threads();
   at::set_num_threads(threads_before);
   EXPECT_LT((out - full_attention(q, k, v, 0.3, mask)).abs().max().item<double>(), 1e-6);
   const at::Tensor expected = at::softmax(at::matmul(q, k.transpose(-1, -2)) * 0.3 + mask, -1).mean(1);
   EXPECT_LT((probs - expected).abs().max().item<double>(), 1e-6);
-  EXPECT_EQ(blas_threads_after, 2);
-  EXPECT_EQ(aten_threads_after, 2);
+  EXPECT_EQ(threads_after, 2);
 }
 
 TEST(Attention, HeadsSplitAndMergeBack) {

@@ -9,10 +9,11 @@ set(GENZI_NN_TORCH_SOURCES
   weights.cpp layers.cpp attention.cpp resnet_block.cpp device_dtype.cpp
 )
 # libgomp, torch's own OpenMP runtime: attention runs its row blocks on the intra-op threads and keeps each thread's
-# BLAS calls single-threaded (OpenBLAS reads omp_get_max_threads()). Linked only: compiling with -fopenmp would
-# set _OPENMP and make every source miss the torch precompiled header.
-find_package(OpenMP REQUIRED COMPONENTS CXX)
-set(GENZI_NN_DEPS genzi_core "$<LINK_ONLY:${OpenMP_gomp_LIBRARY}>")
+# BLAS calls single-threaded (OpenBLAS reads omp_get_max_threads()). Found as a file and linked only: compiling with
+# -fopenmp would set _OPENMP and make every source miss the torch precompiled header, and FindOpenMP fails under
+# the fuzzing build's clang, which has no OpenMP of its own.
+find_library(GENZI_GOMP_LIBRARY NAMES gomp libgomp.so.1 REQUIRED)
+set(GENZI_NN_DEPS genzi_core "$<LINK_ONLY:${GENZI_GOMP_LIBRARY}>")
 # --- end model folders, weights, layers, attention ---
 
 # --- CLIP tokenizer ---

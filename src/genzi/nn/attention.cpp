@@ -1,11 +1,13 @@
 #include "genzi/nn/attention.h"
 
 #include <ATen/Parallel.h>
-#include <omp.h>
 
 #include <algorithm>
 #include <limits>
 #include <vector>
+
+// libgomp's entry point, declared here instead of through <omp.h>, which only GCC's own include directory holds.
+extern "C" void omp_set_num_threads(int threads);
 
 namespace genzi::nn {
 namespace {
