@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <limits>
-#include <vector>
 
 // libgomp's entry point, declared here instead of through <omp.h>, which only GCC's own include directory holds.
 extern "C" void omp_set_num_threads(int threads);
@@ -69,16 +68,16 @@ at::Tensor attention(const at::Tensor& q, const at::Tensor& k, const at::Tensor&
     for (std::int64_t task = first; task < last; ++task) {
       const std::int64_t b = task / blocks, begin = (task % blocks) * rows, n = std::min(rows, queries - begin);
       at::Tensor scores = score_block.narrow(0, 0, n);
+      at::Tensor future_keys;  // causal: true where a key comes after the block's query; the same for every head
+      if (options.causal) {
+        const at::TensorOptions index_options = at::TensorOptions().dtype(at::kLong).device(scores.device());
+        future_keys = at::arange(keys, index_options).unsqueeze(0) > at::arange(begin, begin + n, index_options).unsqueeze(1);
+      }
       for (std::int64_t h = 0; h < heads; ++h) {
         const std::int64_t g = b * heads + h;
         at::mm_out(scores, qs.select(0, g).narrow(0, begin, n), ks.select(0, g).t());
         if (mask.defined()) scores.add_(mask.select(0, b).select(0, h).narrow(0, begin, n));
-        if (options.causal) {
-          const at::TensorOptions index_options = at::TensorOptions().dtype(at::kLong).device(scores.device());
-          const at::Tensor query_index = at::arange(begin, begin + n, index_options).unsqueeze(1);
-          scores.masked_fill_(at::arange(keys, index_options).unsqueeze(0) > query_index,
-                              -std::numeric_limits<float>::infinity());
-        }
+        if (future_keys.defined()) scores.masked_fill_(future_keys, -std::numeric_limits<float>::infinity());
         at::_softmax_out(scores, scores, -1, /*half_to_float=*/false);
         if (head_sum.defined()) head_sum.select(0, b).narrow(0, begin, n).add_(scores);
         at::Tensor block_out = out.select(0, g).narrow(0, begin, n);
