@@ -46,7 +46,8 @@ const scene::SdfGrid& sdf_at(const std::string& anchor_name) {
 
 void expect_contact_correct(const Placement& p, const scene::SdfGrid& sdf, PoseAnchor pose_anchor) {
   EXPECT_GE(p.metrics.non_collision, 0.99);
-  EXPECT_NEAR(p.metrics.min_psi, kPlacementClearance, 0.001);
+  EXPECT_EQ(p.metrics.contact, 1.0);
+  EXPECT_NEAR(p.metrics.min_psi, -kPlacementContactDepth, 0.0002);
   const auto [lo, hi] = anchor_height_range(pose_anchor);
   EXPECT_GE(p.anchor_height, lo);
   EXPECT_LE(p.anchor_height, hi);

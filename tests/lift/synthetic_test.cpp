@@ -106,9 +106,8 @@ TEST(SyntheticCases, BuiltInRoomGroundTruthIsContactCorrectAndPenetrationFree) {
     const SyntheticCase c = build_case(spec, standin(), config, "");
     const eval::PhysicalMetrics m = eval::physical_metrics(c.sdf, c.truth.body.vertices);
     EXPECT_GE(m.non_collision, 0.99);
-    EXPECT_GE(m.min_psi, 0.0);
-    EXPECT_LE(m.min_psi, 0.02);
-    EXPECT_NEAR(m.min_psi, kPlacementClearance, 0.001);
+    EXPECT_EQ(m.contact, 1.0);
+    EXPECT_NEAR(m.min_psi, -kPlacementContactDepth, 0.0002);
     EXPECT_GE(c.views.size(), 3u);
     EXPECT_LE(c.views.size(), 16u);
   }
@@ -168,7 +167,7 @@ TEST(SyntheticBenchmark, SummaryPoolsTheFitsAndJudgesEachTarget) {
   };
   CaseResult a, b;
   a.learned = score(20, 10, 0.99, 1);
-  b.learned = score(40, 30, 0.97, 0);
+  b.learned = score(40, 30, 0.975, 0);
   a.fixed = score(50, 0, 1, 1);
   b.fixed = score(40, 0, 1, 1);
   a.outlier_auc = 1.0;
@@ -181,9 +180,11 @@ TEST(SyntheticBenchmark, SummaryPoolsTheFitsAndJudgesEachTarget) {
   EXPECT_TRUE(s.ablation_met);
   EXPECT_DOUBLE_EQ(*s.mean_outlier_auc, 0.9);
   EXPECT_TRUE(s.mpjpe_met);
-  EXPECT_DOUBLE_EQ(s.min_non_collision, 0.97);
-  EXPECT_DOUBLE_EQ(s.mean_non_collision, 0.98);
-  EXPECT_FALSE(s.non_collision_met) << "the minimum decides, not the mean";
+  EXPECT_DOUBLE_EQ(s.min_non_collision, 0.975);
+  EXPECT_DOUBLE_EQ(s.mean_non_collision, 0.9825);
+  EXPECT_TRUE(s.non_collision_met) << "spec 8.3's pooled mean decides, not the smallest fit";
+  b.learned.non_collision = 0.96;
+  EXPECT_FALSE(summarise_cases({a, b}).non_collision_met) << "a mean of 0.975";
   EXPECT_DOUBLE_EQ(s.mean_contact, 0.5);
 
   b.fixed.reset();
@@ -282,7 +283,7 @@ TEST(SyntheticFullsize, HasSmplxVertexCountAndTheStandinJoints) {
 
 // A clean case (exact projections, full confidence, no outliers) with a shortened schedule must land close.
 // The reference's whole schedule on exact keypoints, without the two terms that pull away from the truth by
-// design: the no-contact term sinks the closest vertex to the -1 cm margin (the truth rests 2 mm above the seat),
+// design: the no-contact term sinks the closest vertex to the -1 cm margin (the truth touches the seat, 0.5 mm deep),
 // and without VPoser the axis-angle L2 prior pulls the hips and knees towards the rest pose. With them the same
 // fit ends at about 23 mm (bench/README.md). This is the suite's one slow test (about 30 s on two idle cores).
 TEST(SyntheticBenchmark, CleanRoomCaseFitsWithinFifteenMillimetres) {

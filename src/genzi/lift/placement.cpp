@@ -38,21 +38,22 @@ Eigen::Vector3d horizontal_unit(const Eigen::Vector3d& direction, const std::str
   return flat.normalized();
 }
 
-// The vertical shift that leaves kPlacementClearance between the body and what is under it, by bisection between
+// The vertical shift that sinks the body kPlacementContactDepth into what is under it, by bisection between
 // the reference joints 35 cm above and 20 cm below the point (`reference_z`: their height before the shift).
 double drop_height(const scene::SdfGrid& sdf, const Eigen::Vector3d& point_world,
                    const std::vector<Eigen::Vector3f>& vertices, const Eigen::Vector3f& base, double reference_z,
                    const std::string& what) {
-  auto clearance = [&](double dz) { return min_sdf(sdf, vertices, base + Eigen::Vector3f(0, 0, float(dz))); };
+  auto lowest_sdf = [&](double dz) { return min_sdf(sdf, vertices, base + Eigen::Vector3f(0, 0, float(dz))); };
+  const double target = -kPlacementContactDepth;
   double above = point_world.z() + 0.35 - reference_z, below = point_world.z() - 0.2 - reference_z;
-  require(clearance(above) >= kPlacementClearance, "the pose touches geometry 35 cm above its anchor point",
-          {.field = what, .value = fmt::format("min SDF {:.4f} m", clearance(above)),
+  require(lowest_sdf(above) >= target, "the pose touches geometry 35 cm above its anchor point",
+          {.field = what, .value = fmt::format("min SDF {:.4f} m", lowest_sdf(above)),
            .expected = "free space above the anchor point: another point or direction"});
-  require(clearance(below) < kPlacementClearance, "nothing supports the pose within 20 cm below its anchor point",
+  require(lowest_sdf(below) < target, "nothing supports the pose within 20 cm below its anchor point",
           {.field = what, .expected = "a surface under the anchor point"});
   for (int i = 0; i < 40; ++i) {
     const double mid = 0.5 * (above + below);
-    (clearance(mid) >= kPlacementClearance ? above : below) = mid;
+    (lowest_sdf(mid) >= target ? above : below) = mid;
   }
   return above;
 }
@@ -136,14 +137,14 @@ Placement place_pose(const body::BodyModel& model, const std::string& pose_name,
   p.anchor_height = reference_point(p.body, pose).z() - point_world.z();
   p.support = support_fraction(sdf, p.body.vertices);
   const auto [lo, hi] = anchor_height_range(pose.anchor);
-  require(p.metrics.non_collision >= 0.99 && p.metrics.min_psi >= 0.0 && p.metrics.min_psi <= 0.02 &&
+  require(p.metrics.non_collision >= 0.99 && p.metrics.contact == 1.0 && p.metrics.min_psi >= -kPlacementMaxDepth &&
               p.anchor_height >= lo && p.anchor_height <= hi,
           fmt::format("the pose {} is not contact-correct and penetration-free there", pose_name),
           {.field = what,
            .value = fmt::format("min SDF {:.4f} m, non-collision {:.4f}, reference joints {:.3f} m above the point",
                                 p.metrics.min_psi, p.metrics.non_collision, p.anchor_height),
-           .expected = fmt::format("non-collision >= 0.99, min SDF in [0, 0.02] m, reference joints {}..{} m above",
-                                   lo, hi)});
+           .expected = fmt::format("non-collision >= 0.99, min SDF in [{}, 0] m, reference joints {}..{} m above",
+                                   -kPlacementMaxDepth, lo, hi)});
   return p;
 }
 

@@ -5,8 +5,9 @@
 //
 // One placement: the pose is turned by anchor_orientation(anchor, direction), its reference joints go over the
 // point horizontally (moved `setback` metres against the direction), and the body is lowered along -z by bisection
-// from 35 cm above the point until the smallest SDF value over its vertices is kPlacementClearance. It is then
-// checked: non-collision >= 0.99, smallest SDF in [0, 2 cm], the reference joints at the anchor's plausible height
+// from 35 cm above the point until the smallest SDF value over its vertices is -kPlacementContactDepth. It is then
+// checked: non-collision >= 0.99, smallest SDF in [-2 mm, 0] (in contact by spec §8.3, which counts psi <= 0, and
+// no deeper than the SDF's own error), the reference joints at the anchor's plausible height
 // above the point (anchor_height_range: seat and back 3-30 cm, feet 0-30 cm, side 5-35 cm).
 //
 // try_placement_yaws places at every yaw of kPlacementYawsDeg around the direction hint, in that order (the
@@ -31,7 +32,10 @@
 
 namespace genzi::lift {
 
-inline constexpr double kPlacementClearance = 0.002;  // m between the body and the surface it rests on
+// m the lowest vertex sinks into the surface the body rests on: a body placed exactly at psi = 0 could come out a
+// rounding above it, and spec §8.3 would count it as floating.
+inline constexpr double kPlacementContactDepth = 0.0005;
+inline constexpr double kPlacementMaxDepth = 0.002;  // m: a placed body deeper than this penetrates
 inline constexpr double kSupportDistance = 0.03;      // m: a vertex this close to a surface touches it
 inline constexpr double kSupportReach = 0.35;         // m: ... or one this far below it (a lying body's thickness)
 // Degrees about +z from the direction hint: the hint first, then the nearest turns, left before right.
