@@ -5,7 +5,7 @@ set(GENZI_BODY_SOURCES
   vertex_joints.cpp
 )
 set(GENZI_BODY_TORCH_SOURCES
-  rotations.cpp kinematic_chain.cpp lbs.cpp model_data.cpp body_model.cpp export.cpp
+  rotations.cpp kinematic_chain.cpp skinning_weights.cpp lbs.cpp model_data.cpp body_model.cpp export.cpp
 )
 # --- end SMPL-X body model ---
 

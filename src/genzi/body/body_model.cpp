@@ -12,10 +12,6 @@
 namespace genzi::body {
 namespace {
 
-std::string tensor_text(const at::Tensor& t) {
-  return shape_text(t) + " " + c10::toString(t.scalar_type()) + " on " + t.device().str();
-}
-
 void check_option(bool ok, const std::string& message, const std::string& field, const std::string& value,
                   const std::string& expected, const ModelData& data) {
   require(ok, message, {.file = data.path.string(), .field = field, .value = value, .expected = expected});
@@ -44,6 +40,8 @@ BodyModel::BodyModel(ModelData data, BodyModelOptions options) : data_(std::move
   shape_dirs_ = at::cat({d.shapedirs.narrow(2, 0, options_.num_betas),
                          d.shapedirs.narrow(2, d.expression_offset, options_.num_expression)}, 2)
                     .contiguous();
+  joint_blend_ = joint_blend(d.j_regressor, d.v_template, shape_dirs_);
+  skinning_ = skinning_weights(d.lbs_weights);
   if (options_.use_pca) {
     left_hand_components_ = d.hands_components_left.narrow(0, 0, options_.num_pca_comps).contiguous();
     right_hand_components_ = d.hands_components_right.narrow(0, 0, options_.num_pca_comps).contiguous();
@@ -181,8 +179,8 @@ BodyOutput BodyModel::forward_rotations(const at::Tensor& rot_mats, const at::Te
   const ParamChecker check(data_, batch);
   const at::Tensor offset = check.take(transl, "transl", 3).unsqueeze(1);
 
-  const LbsResult skinned = lbs(coeffs, rot_mats, data_.v_template, shape_dirs_, posedirs_, data_.j_regressor,
-                                data_.parent_list, data_.lbs_weights, constant_correctives_);
+  const LbsResult skinned = lbs(coeffs, rot_mats, data_.v_template, shape_dirs_, posedirs_, joint_blend_,
+                                data_.parent_list, skinning_, constant_correctives_);
   const at::Tensor landmarks =
       vertices_to_landmarks(skinned.vertices, data_.faces, data_.lmk_faces_idx, data_.lmk_bary_coords);
   const at::Tensor vertex_joints = skinned.vertices.index_select(1, data_.vertex_joint_ids);
@@ -197,7 +195,7 @@ BodyOutput BodyModel::forward_rotations(const at::Tensor& rot_mats, const at::Te
 at::Tensor BodyModel::rest_joints(const at::Tensor& betas, const at::Tensor& expression) const {
   const int64_t batch = batch_of({}, {&betas, &expression});
   const at::Tensor coeffs = shape_coefficients(betas, expression, batch);
-  return vertices_to_joints(data_.j_regressor, data_.v_template + blend_shapes(coeffs, shape_dirs_));
+  return blend_joints(joint_blend_, coeffs);
 }
 
 }  // namespace genzi::body

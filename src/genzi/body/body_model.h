@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <filesystem>
 
+#include "genzi/body/lbs.h"
 #include "genzi/body/model_data.h"
 
 namespace genzi::body {
@@ -89,6 +90,8 @@ class BodyModel {
   ModelData data_;
   BodyModelOptions options_;
   at::Tensor shape_dirs_;             // (V, 3, num_betas + num_expression): body then expression columns
+  JointBlend joint_blend_;            // the regressor applied to the template and to shape_dirs_
+  SkinningWeights skinning_;          // data_.lbs_weights, with their non-zero entries listed on the CPU
   at::Tensor left_hand_components_;   // (num_pca_comps, 45) when use_pca
   at::Tensor right_hand_components_;
   at::Tensor pose_mean_;              // (55, 3): zero except the hand means unless flat_hand_mean

@@ -32,6 +32,19 @@ at::Tensor vertices_to_joints(const at::Tensor& regressor, const at::Tensor& ver
   return at::matmul(regressor, vertices);
 }
 
+JointBlend joint_blend(const at::Tensor& regressor, const at::Tensor& v_template, const at::Tensor& shape_dirs) {
+  const int64_t components = shape_dirs.size(2);
+  JointBlend out;
+  out.rest = at::matmul(regressor, v_template).contiguous();
+  out.shape_dirs =
+      at::matmul(regressor, shape_dirs.reshape({shape_dirs.size(0), -1})).view({-1, 3, components}).contiguous();
+  return out;
+}
+
+at::Tensor blend_joints(const JointBlend& joints, const at::Tensor& coeffs) {
+  return joints.rest + blend_shapes(coeffs, joints.shape_dirs);
+}
+
 RigidTransforms batch_rigid_transform(const at::Tensor& rot_mats, const at::Tensor& joints,
                                       const std::vector<int64_t>& parents) {
   const int64_t num_joints = joints.size(1);
@@ -60,15 +73,14 @@ RigidTransforms batch_rigid_transform(const at::Tensor& rot_mats, const at::Tens
 }
 
 LbsResult lbs(const at::Tensor& shape_coeffs, const at::Tensor& rot_mats, const at::Tensor& v_template,
-              const at::Tensor& shape_dirs, const at::Tensor& posedirs, const at::Tensor& regressor,
-              const std::vector<int64_t>& parents, const at::Tensor& weights,
+              const at::Tensor& shape_dirs, const at::Tensor& posedirs, const JointBlend& joints,
+              const std::vector<int64_t>& parents, const SkinningWeights& weights,
               const at::Tensor& constant_correctives) {
   const int64_t batch = std::max(shape_coeffs.size(0), rot_mats.size(0));
-  const int64_t num_joints = regressor.size(0);
 
   // 1. Shape blend and the rest joints it implies.
   const at::Tensor v_shaped = v_template + blend_shapes(shape_coeffs, shape_dirs);
-  const at::Tensor rest_joints = vertices_to_joints(regressor, v_shaped);
+  const at::Tensor rest_joints = blend_joints(joints, shape_coeffs);
 
   // 2. Pose correctives, linear in the entries of R_j - I of every non-root joint.
   const at::Tensor identity = at::eye(3, v_template.options());
@@ -81,10 +93,8 @@ LbsResult lbs(const at::Tensor& shape_coeffs, const at::Tensor& rot_mats, const 
   RigidTransforms rigid = batch_rigid_transform(rot_mats, rest_joints, parents);
 
   // 4. Skinning: blend the top 3 rows [R | t] of the transforms per vertex and apply them to the corrected rest
-  // vertex. Done elementwise: a batched matmul of V tiny 3x4 by 4x1 products costs ~20x more on the CPU.
-  const at::Tensor top_rows = rigid.relative.narrow(2, 0, 3).reshape({batch, num_joints, 12});
-  const at::Tensor per_vertex = at::matmul(weights, top_rows).view({batch, -1, 3, 4});  // (B, V, 3, 4)
-  const at::Tensor posed = (per_vertex.narrow(3, 0, 3) * v_posed.unsqueeze(2)).sum(3) + per_vertex.select(3, 3);
+  // vertex.
+  const at::Tensor posed = skin_vertices(weights, rigid.relative.narrow(2, 0, 3), v_posed);
 
   return {.vertices = posed, .joints = rigid.posed_joints, .rest_joints = rest_joints};
 }

@@ -129,4 +129,8 @@ std::string shape_text(const at::Tensor& tensor) {
   return out + ")";
 }
 
+std::string tensor_text(const at::Tensor& tensor) {
+  return shape_text(tensor) + " " + c10::toString(tensor.scalar_type()) + " on " + tensor.device().str();
+}
+
 }  // namespace genzi

@@ -20,6 +20,8 @@ at::Tensor to_tensor(const NdArray& array);
 
 // A tensor's shape for error messages, as "(2, 21, 3)".
 std::string shape_text(const at::Tensor& tensor);
+// The same with the dtype and device, as "(2, 21, 3) Float on cpu".
+std::string tensor_text(const at::Tensor& tensor);
 // A copy of any tensor (any device, contiguous or not) as C-order bytes. Throws for dtypes genzi has
 // no DType for (complex, quantized, ...).
 NdArray from_tensor(const at::Tensor& tensor);
