@@ -1,5 +1,5 @@
 #pragma once
-// Autograd against central finite differences, in float64, for the lift module's tests.
+// Autograd against central finite differences, in float64, for the tests of any module.
 #include <ATen/ATen.h>
 #include <torch/types.h>
 

@@ -4,8 +4,9 @@
 // posed_v = T_v [p_v; 1].
 // A body model's weights are sparse (a vertex follows a few joints; the rest of its 55 entries are exact zeros),
 // so on the CPU one autograd node runs over the non-zero entries only and applies the transforms in the same pass,
-// forwards and backwards. As a dense product plus the tensor ops of the application it was about a sixth of a fit
-// step: BLAS packs the (V, J) matrix on every call, forwards and backwards. Skipping exact zeros changes no value
+// forwards and backwards. As a dense product plus the tensor ops of the application it was over half of a fit
+// pass (genzi_body_bench FitPass/1: 6.1 -> 3.3 ms): BLAS packs the (V, J) matrix on every call, forwards and
+// backwards, and the reduction over each 3x3 block is slow as a tensor op. Skipping exact zeros changes no value
 // beyond the order of the additions.
 #include <ATen/core/Tensor.h>
 
