@@ -1,6 +1,7 @@
 #pragma once
 // Linear blend skinning as stateless tensor functions, one per step of smplx's lbs.py, with the same
-// shapes and the same arithmetic (so float32 results agree with smplx 0.1.28 to rounding).
+// shapes and the same arithmetic up to regrouping (the rest joints, joint_blend) and skipped zero weights
+// (skinning_weights.h), so float32 results agree with smplx 0.1.28 to rounding.
 // B = batch, V = vertices, J = joints, L = shape coefficients, P = (J-1)*9 pose-corrective features.
 // Axis-angle -> matrix (smplx's batch_rodrigues) is axis_angle_to_matrix in rotations.h.
 #include <ATen/core/Tensor.h>
@@ -53,7 +54,8 @@ struct LbsResult {
 // The whole skinning: shape blend, joint regression (as joint_blend), pose correctives from (R_j - I) for
 // j >= 1, kinematic chain, then vertices = sum_j weights[v, j] * relative_j applied to the corrected vertex.
 // shape_coeffs (B, L), rot_mats (B, J, 3, 3), v_template (V, 3), shape_dirs (V, 3, L),
-// posedirs (P, V*3), joints = joint_blend(regressor (J, V), v_template, shape_dirs), weights (V, J).
+// posedirs (P, V*3), joints = joint_blend(regressor (J, V), v_template, shape_dirs),
+// weights = skinning_weights(lbs_weights (V, J)).
 // posedirs may also hold only the rows of joints 1..k (P = 9k) when the correctives of the joints after k never
 // change: their sum is then passed once as constant_correctives (V, 3) (BodyModel::with_constant_joints).
 LbsResult lbs(const at::Tensor& shape_coeffs, const at::Tensor& rot_mats, const at::Tensor& v_template,
