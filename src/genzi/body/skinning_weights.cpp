@@ -7,6 +7,7 @@
 
 #include <array>
 #include <fmt/format.h>
+#include <initializer_list>
 #include <string>
 
 #include "genzi/core/error.h"

@@ -188,9 +188,7 @@ CaseResult run_draw(const SyntheticCase& c, const std::vector<geometry::Camera>&
   r.outlier_views = observations.outlier_views;
   for (int v : observations.outlier_views)
     r.outlier_kinds.emplace_back(outlier_kind_name(observations.outlier_kind[std::size_t(v)]));
-  r.truth_min_psi = c.truth.metrics.min_psi;
-  r.truth_non_collision = c.truth.metrics.non_collision;
-  r.truth_contact = c.truth.metrics.contact;
+  r.truth = c.truth.metrics;
 
   log::info(fmt::format("[{}/{}] {} (seed {}): fitting {} views ({} outliers), learned view weights", place.run + 1,
                         place.runs, label, r.seed, r.views, r.outlier_views.size()));
@@ -292,9 +290,9 @@ std::string benchmark_json(const BenchmarkReport& report) {
                   {"fitted_views", c.fitted_views},
                   {"outlier_views", c.outlier_views},
                   {"outlier_kinds", c.outlier_kinds},
-                  {"truth_min_psi", c.truth_min_psi},
-                  {"truth_non_collision", c.truth_non_collision},
-                  {"truth_contact", c.truth_contact},
+                  {"truth_min_psi", c.truth.min_psi},
+                  {"truth_non_collision", c.truth.non_collision},
+                  {"truth_contact", c.truth.contact},
                   {"mpjpe_mm", c.learned.mpjpe_mm},
                   {"pa_mpjpe_mm", c.learned.pa_mpjpe_mm},
                   {"pelvis_mm", c.learned.pelvis_mm},

@@ -15,6 +15,7 @@
 
 #include "genzi/body/body_model.h"
 #include "genzi/core/config.h"
+#include "genzi/eval/physical.h"
 #include "genzi/lift/fit.h"
 #include "genzi/lift/synthetic_cases.h"
 #include "genzi/lift/synthetic_observations.h"
@@ -67,7 +68,7 @@ struct CaseResult {
   std::vector<std::string> outlier_kinds;
   std::vector<int> fitted_view_ids;   // the view index of each fitted view, in fit order
   std::optional<double> outlier_auc;  // absent without both clean and outlier fitted views
-  double truth_min_psi = 0, truth_non_collision = 0, truth_contact = 0;
+  eval::PhysicalMetrics truth;  // the ground truth's own contact, non-collision and deepest vertex
   FitScore learned;
   std::optional<FitScore> fixed;
 };
