@@ -3,3 +3,8 @@
 add_executable(genzi_nn_bench nn_bench.cpp)
 target_link_libraries(genzi_nn_bench PRIVATE genzi_nn genzi_imagine)
 genzi_use_torch_pch(genzi_nn_bench SOURCES nn_bench.cpp)
+
+# The 3×3 convolution by libtorch and by the Winograd path, on SD's shapes (a Google Benchmark).
+add_executable(genzi_conv_bench conv_bench.cpp)
+target_link_libraries(genzi_conv_bench PRIVATE genzi_nn benchmark::benchmark)
+genzi_use_torch_pch(genzi_conv_bench SOURCES conv_bench.cpp)

@@ -7,7 +7,7 @@ set(GENZI_NN_TEST_SOURCES
   json_config_test.cpp model_folder_test.cpp
 )
 set(GENZI_NN_TEST_TORCH_SOURCES
-  weights_test.cpp attention_test.cpp
+  weights_test.cpp winograd_conv_test.cpp attention_test.cpp
 )
 # --- end model folders, weights, layers, attention ---
 

@@ -95,8 +95,10 @@ TEST(AutoencoderKl, ChunkedMidAttentionEqualsOneChunk) {
   const at::Tensor one_chunk_image = vae.decode(ref.at("latents"));
   // The mid block sees 24×32 = 768 positions: a budget of 7 score rows splits them into 110 chunks.
   vae.set_attention_max_score_bytes(2 * 768 * 4 * 7);
+  // The chunks sum in another order; the decoder's Winograd convolutions (nn/winograd_conv.h, about 1e-5 of the
+  // magnitude) then round the two slightly different inputs differently.
   EXPECT_LT((vae.encode(ref.at("image")).mean - one_chunk_mean).abs().max().item<double>(), 1e-5);
-  EXPECT_LT((vae.decode(ref.at("latents")) - one_chunk_image).abs().max().item<double>(), 1e-5);
+  EXPECT_LT((vae.decode(ref.at("latents")) - one_chunk_image).abs().max().item<double>(), 5e-5);
 }
 
 TEST(AutoencoderKl, MissingTensorIsNamed) {

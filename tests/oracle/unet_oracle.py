@@ -9,6 +9,8 @@ writes, for each case NAME in (sd15, sd2):
       sample [B, 9, h, w], timestep (int64: 0-d for sd15, one per batch entry for sd2),
       encoder_hidden_states [B, 77, ctx], out [B, 4, h, w];
       sample_odd / out_odd: a latent size not divisible by the upsampling factor (same timestep and text);
+          sd15's is 34×38, at least nn::WinogradThresholds' 32², so its first level's 3×3 convolutions take genzi's
+          Winograd path (on sides that are not multiples of its 4×4 tiles);
       map.K [B, side², 77]: the cross-attention probabilities, averaged over heads, of the K-th attn2 call whose
       query count is side² (side = the int64 scalar "tokens_side"), in forward order.
 
@@ -35,7 +37,7 @@ CASES = {
             block_out_channels=[32, 64, 64, 64], layers_per_block=2, attention_head_dim=4, cross_attention_dim=24,
             norm_num_groups=8, use_linear_projection=False, flip_sin_to_cos=True, freq_shift=0,
         ),
-        size=(16, 16), odd_size=(10, 12), side=8, timestep=torch.tensor(981, dtype=torch.int64), batch=2,
+        size=(16, 16), odd_size=(34, 38), side=8, timestep=torch.tensor(981, dtype=torch.int64), batch=2,
     ),
     "sd2": dict(
         config=dict(

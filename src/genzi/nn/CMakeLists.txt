@@ -6,7 +6,7 @@ set(GENZI_NN_SOURCES
   json_config.cpp model_folder.cpp
 )
 set(GENZI_NN_TORCH_SOURCES
-  weights.cpp layers.cpp attention.cpp resnet_block.cpp device_dtype.cpp
+  weights.cpp layers.cpp winograd_conv.cpp attention.cpp resnet_block.cpp device_dtype.cpp
 )
 # libgomp, torch's own OpenMP runtime: attention runs its row blocks on the intra-op threads and keeps each thread's
 # BLAS calls single-threaded (OpenBLAS reads omp_get_max_threads()). Found as a file and linked only: compiling with

@@ -1,6 +1,7 @@
 #include "genzi/nn/layers.h"
 
 #include "genzi/core/error.h"
+#include "genzi/nn/winograd_conv.h"
 
 namespace genzi::nn {
 
@@ -13,7 +14,10 @@ Linear load_linear(Weights& weights, const std::string& prefix, std::int64_t in,
   return layer;
 }
 
-at::Tensor Conv2d::operator()(const at::Tensor& x) const { return at::conv2d(x, weight, bias, stride, padding); }
+at::Tensor Conv2d::operator()(const at::Tensor& x) const {
+  if (winograd_applies(x, weight, stride, padding)) return winograd_conv3x3(x, weight, bias);
+  return at::conv2d(x, weight, bias, stride, padding);
+}
 
 Conv2d load_conv2d(Weights& weights, const std::string& prefix, std::int64_t in, std::int64_t out, std::int64_t kernel,
                    std::int64_t stride, std::int64_t padding, bool bias) {
