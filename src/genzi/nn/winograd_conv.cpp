@@ -4,6 +4,7 @@
 #include <c10/core/GradMode.h>
 
 #include <algorithm>
+#include <array>
 #include <cstring>
 #include <vector>
 
@@ -81,18 +82,19 @@ at::Tensor transform_filters(const at::Tensor& weight) {
   return u;
 }
 
-// Bᵀ applied down six rows of length n (rows[r] at r·n) into six rows of out.
-[[gnu::always_inline]] inline void input_columns(const float* rows, std::int64_t n, float* out) {
-  const float *d0 = rows, *d1 = rows + n, *d2 = rows + 2 * n, *d3 = rows + 3 * n, *d4 = rows + 4 * n, *d5 = rows + 5 * n;
-  float *r0 = out, *r1 = out + n, *r2 = out + 2 * n, *r3 = out + 3 * n, *r4 = out + 4 * n, *r5 = out + 5 * n;
-  for (std::int64_t x = 0; x < n; ++x) {
-    r0[x] = 4 * d0[x] - 5 * d2[x] + d4[x];
-    r1[x] = -4 * (d1[x] + d2[x]) + d3[x] + d4[x];
-    r2[x] = 4 * (d1[x] - d2[x]) - d3[x] + d4[x];
-    r3[x] = 2 * (d3[x] - d1[x]) - d2[x] + d4[x];
-    r4[x] = 2 * (d1[x] - d3[x]) - d2[x] + d4[x];
-    r5[x] = 4 * d1[x] - 5 * d3[x] + d5[x];
-  }
+// Bᵀ·d for six values of a patch column or row. Inlined into the loops below, which run it across tiles or pixels
+// so that the compiler vectorises it.
+[[gnu::always_inline]] inline std::array<float, 6> input_points(float d0, float d1, float d2, float d3, float d4,
+                                                                 float d5) {
+  return {4 * d0 - 5 * d2 + d4,           -4 * (d1 + d2) + d3 + d4,      4 * (d1 - d2) - d3 + d4,
+          2 * (d3 - d1) - d2 + d4,        2 * (d1 - d3) - d2 + d4,       4 * d1 - 5 * d3 + d5};
+}
+
+// Aᵀ·m for six points of a tile column or row: four outputs.
+[[gnu::always_inline]] inline std::array<float, 4> output_points(float m0, float m1, float m2, float m3, float m4,
+                                                                  float m5) {
+  const float a = m1 + m2, s = m1 - m2, c = m3 + m4, e = m3 - m4;
+  return {m0 + a + c, s + 2 * e, a + 4 * c, s + 8 * e + m5};
 }
 
 // The jobs [first, last) of transform_inputs: job = channel · rows + tile row within the chunk.
@@ -109,20 +111,22 @@ GENZI_AVX2_CLONES void transform_input_jobs(const float* x, const Geometry& g, s
     for (std::int64_t r = 0; r < kPatch; ++r)
       if (y0 + r >= 0 && y0 + r < g.height)
         std::memcpy(patch_rows.data() + r * padded + 1, plane + (y0 + r) * g.width, sizeof(float) * g.width);
-    input_columns(patch_rows.data(), padded, columns.data());
+    // Bᵀ down the six patch rows, along the whole padded row.
+    const float* d = patch_rows.data();
+    for (std::int64_t x = 0; x < padded; ++x) {
+      const std::array<float, 6> r = input_points(d[x], d[padded + x], d[2 * padded + x], d[3 * padded + x],
+                                                  d[4 * padded + x], d[5 * padded + x]);
+      for (int i = 0; i < kPatch; ++i) columns[std::size_t(i * padded + x)] = r[std::size_t(i)];
+    }
     float* out = v + c * v_stride + (job % rows) * g.tiles_x;
     for (int i = 0; i < kPatch; ++i) {
-      const float* d = columns.data() + i * padded;
+      const float* row = columns.data() + i * padded;
       float* o0 = out + (6 * i) * g.channels * v_stride;
       const std::int64_t step = g.channels * v_stride;
       for (std::int64_t tx = 0; tx < g.tiles_x; ++tx) {
-        const float* e = d + kTile * tx;
-        o0[tx] = 4 * e[0] - 5 * e[2] + e[4];
-        o0[step + tx] = -4 * (e[1] + e[2]) + e[3] + e[4];
-        o0[2 * step + tx] = 4 * (e[1] - e[2]) - e[3] + e[4];
-        o0[3 * step + tx] = 2 * (e[3] - e[1]) - e[2] + e[4];
-        o0[4 * step + tx] = 2 * (e[1] - e[3]) - e[2] + e[4];
-        o0[5 * step + tx] = 4 * e[1] - 5 * e[3] + e[5];
+        const float* e = row + kTile * tx;
+        const std::array<float, 6> r = input_points(e[0], e[1], e[2], e[3], e[4], e[5]);
+        for (int j = 0; j < kPatch; ++j) o0[j * step + tx] = r[std::size_t(j)];
       }
     }
   }
@@ -156,11 +160,11 @@ GENZI_AVX2_CLONES void transform_output_jobs(const float* m, std::int64_t m_stri
       float* d0 = down.data() + j * tiles_x;
       float *d1 = d0 + kPatch * tiles_x, *d2 = d1 + kPatch * tiles_x, *d3 = d2 + kPatch * tiles_x;
       for (std::int64_t tx = 0; tx < tiles_x; ++tx) {
-        const float a = m1[tx] + m2[tx], s = m1[tx] - m2[tx], c = m3[tx] + m4[tx], e = m3[tx] - m4[tx];
-        d0[tx] = m0[tx] + a + c;
-        d1[tx] = s + 2 * e;
-        d2[tx] = a + 4 * c;
-        d3[tx] = s + 8 * e + m5[tx];
+        const std::array<float, 4> o = output_points(m0[tx], m1[tx], m2[tx], m3[tx], m4[tx], m5[tx]);
+        d0[tx] = o[0];
+        d1[tx] = o[1];
+        d2[tx] = o[2];
+        d3[tx] = o[3];
       }
     }
     // Aᵀ along the point columns, into four output rows.
@@ -168,13 +172,9 @@ GENZI_AVX2_CLONES void transform_output_jobs(const float* m, std::int64_t m_stri
       const float* d = down.data() + i * kPatch * tiles_x;
       float* r = out_rows.data() + i * width;
       for (std::int64_t tx = 0; tx < tiles_x; ++tx) {
-        const float m0 = d[tx], m1 = d[tiles_x + tx], m2 = d[2 * tiles_x + tx], m3 = d[3 * tiles_x + tx],
-                    m4 = d[4 * tiles_x + tx], m5 = d[5 * tiles_x + tx];
-        const float a = m1 + m2, s = m1 - m2, c = m3 + m4, e = m3 - m4;
-        r[kTile * tx] = m0 + a + c + b;
-        r[kTile * tx + 1] = s + 2 * e + b;
-        r[kTile * tx + 2] = a + 4 * c + b;
-        r[kTile * tx + 3] = s + 8 * e + m5 + b;
+        const std::array<float, 4> o = output_points(d[tx], d[tiles_x + tx], d[2 * tiles_x + tx], d[3 * tiles_x + tx],
+                                                     d[4 * tiles_x + tx], d[5 * tiles_x + tx]);
+        for (int q = 0; q < kTile; ++q) r[kTile * tx + q] = o[std::size_t(q)] + b;
       }
     }
     const std::int64_t valid_rows = std::min(kTile, g.height - y0);

@@ -6,8 +6,9 @@
 // convolutions are the largest share of their time (bench/README.md, "Stable Diffusion").
 //
 // The 36 products become 36 batched GEMMs (OpenBLAS); the input, filter and output transforms run on the intra-op
-// threads. The result equals at::conv2d up to float rounding (the transforms' constants, such as 1/6 and 1/24,
-// are not exact in binary, so the error is a few ulps of the sum's magnitude; tests/nn/winograd_conv_test.cpp).
+// threads. The result equals at::conv2d up to float rounding, which is coarser than the direct sum's: the transforms
+// scale by up to 25 before the products and by 1/24 after, so the error is about 1e-5 of the output's largest
+// magnitude at SD's widths (tests/nn/winograd_conv_test.cpp).
 #include <ATen/ATen.h>
 
 #include <cstdint>
