@@ -13,7 +13,8 @@
 // Inputs are drawn after at::manual_seed(seed) in float32, in diffusers_bench.py's order (the default CPU
 // generator gives the same numbers in both), then cast to the dtype. bf16 loads the weights as bfloat16.
 // --profile adds one profiled call (libtorch's legacy autograd profiler, main thread) after the timed ones and
-// reports its self time by kind of op: convolution, attention (bmm + softmax), linear (mm/addmm), norms, rest.
+// reports its self time by kind of op: convolution, attention, linear (mm, addmm, bmm), norms, rest; genzi's own
+// attention and Winograd convolution count as one op each, children included.
 #include <ATen/ATen.h>
 #include <ATen/Parallel.h>
 #include <torch/csrc/autograd/profiler_legacy.h>
@@ -165,7 +166,8 @@ double median(std::vector<double> values) {
   return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
 }
 
-// Self time (children subtracted) of one profiled call on the calling thread, grouped by kind of op.
+// Self time (children subtracted, except in genzi's ranges) of one profiled call on the calling thread, grouped
+// by kind of op.
 json profile_call(const std::function<at::Tensor()>& call) {
   namespace prof = torch::autograd::profiler;
   prof::enableProfilerLegacy(torch::profiler::impl::ProfilerConfig(torch::profiler::impl::ProfilerState::CPU));
@@ -176,30 +178,38 @@ json profile_call(const std::function<at::Tensor()>& call) {
 
   const auto kind_of = [](const std::string& name) -> std::string {
     const auto has = [&](const char* part) { return name.find(part) != std::string::npos; };
-    if (has("conv")) return "convolution";
-    if (has("bmm") || has("softmax")) return "attention (bmm, softmax)";
-    if (name == "aten::mm" || name == "aten::addmm" || has("linear")) return "linear (mm, addmm)";
+    if (has("conv")) return "convolution";  // aten's (oneDNN) and genzi::winograd_conv3x3
+    if (name == "genzi::attention" || has("softmax")) return "attention";
+    if (has("mm") || has("linear")) return "linear (mm, addmm, bmm)";
     if (has("group_norm") || has("layer_norm")) return "group/layer norm";
     return "rest";
   };
+  // genzi's own ranges (RECORD_USER_SCOPE: attention, the Winograd convolution) count whole, children included:
+  // they run part of their work on the worker threads, whose ops the profiler does not record for this thread.
+  const auto is_genzi_range = [](const std::string& name) { return name.rfind("genzi::", 0) == 0; };
   std::map<std::string, double> by_kind;
   std::map<std::string, double> by_op;
   for (const auto& events : lists) {
     struct Open {
       const prof::LegacyEvent* push;
       double children_us;
+      bool in_genzi_range;  // some enclosing range is genzi's, which counts this one's time
     };
     std::vector<Open> stack;
     for (const prof::LegacyEvent& event : events) {
       if (event.kind() == prof::EventKind::PushRange) {
-        stack.push_back({&event, 0.0});
+        const bool inside = !stack.empty() && (stack.back().in_genzi_range || is_genzi_range(stack.back().push->name()));
+        stack.push_back({&event, 0.0, inside});
       } else if (event.kind() == prof::EventKind::PopRange && !stack.empty()) {
         const Open open = stack.back();
         stack.pop_back();
         const double total_us = open.push->cpuElapsedUs(event);
         const std::string name = open.push->name();
-        by_kind[kind_of(name)] += (total_us - open.children_us) * 1e-6;
-        by_op[name] += (total_us - open.children_us) * 1e-6;
+        if (!open.in_genzi_range) {
+          const double s = (is_genzi_range(name) ? total_us : total_us - open.children_us) * 1e-6;
+          by_kind[kind_of(name)] += s;
+          by_op[name] += s;
+        }
         if (!stack.empty()) stack.back().children_us += total_us;
       }
     }

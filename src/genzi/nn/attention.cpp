@@ -1,6 +1,7 @@
 #include "genzi/nn/attention.h"
 
 #include <ATen/Parallel.h>
+#include <ATen/record_function.h>
 
 #include <algorithm>
 #include <limits>
@@ -35,6 +36,8 @@ at::Tensor merge_heads(const at::Tensor& x) {
 }
 
 at::Tensor attention(const at::Tensor& q, const at::Tensor& k, const at::Tensor& v, const AttentionOptions& options) {
+  // One profiler range for the whole call: the products that run on the worker threads are not this thread's ops.
+  RECORD_USER_SCOPE("genzi::attention");
   const std::int64_t batch = q.size(0), heads = q.size(1), queries = q.size(2), keys = k.size(2), dim = q.size(3);
   const std::int64_t value_dim = v.size(3);
   const at::ScalarType score_type = options.upcast ? at::kFloat : q.scalar_type();

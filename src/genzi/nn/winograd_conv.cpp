@@ -1,6 +1,7 @@
 #include "genzi/nn/winograd_conv.h"
 
 #include <ATen/Parallel.h>
+#include <ATen/record_function.h>
 #include <c10/core/GradMode.h>
 
 #include <algorithm>
@@ -205,6 +206,7 @@ bool winograd_applies(const at::Tensor& x, const at::Tensor& weight, std::int64_
 }
 
 at::Tensor winograd_conv3x3(const at::Tensor& x_in, const at::Tensor& weight, const at::Tensor& bias_in) {
+  RECORD_USER_SCOPE("genzi::winograd_conv3x3");  // as attention(): one range, its transforms on every thread
   const at::Tensor x = x_in.contiguous();
   Geometry g{.batch = x.size(0), .channels = x.size(1), .outputs = weight.size(0), .height = x.size(2),
              .width = x.size(3), .tiles_y = (x.size(2) + kTile - 1) / kTile, .tiles_x = (x.size(3) + kTile - 1) / kTile};
