@@ -10,6 +10,7 @@
 #include <string>
 
 #include "genzi/core/tensor_io.h"
+#include "bfloat16_parity.h"
 #include "test_errors.h"
 #include "test_oracle.h"
 #include "test_paths.h"
@@ -53,6 +54,25 @@ void expect_matches_diffusers(const std::string& name, const std::string& folder
   expect_close(vae.encode_to_latents(ref.at("image"), ref.at("noise")), ref.at("latents"), what + " latents");
   expect_close(vae.decode(ref.at("latents")), ref.at("decoded"), what + " decoded");
   expect_close(vae.decode_z(ref.at("mean")), ref.at("decoded_mean"), what + " decoded mean");
+}
+
+// In bfloat16: the posterior of both cases, and three_blocks' decode. two_blocks' peaked attention makes its
+// bfloat16 decode ill-conditioned: diffusers' own result moves by 0.24 with the thread count and by 0.99 between a
+// batch and its images decoded one by one (its float32 decode stays within 1e-4), so no rule can hold for it.
+void expect_bfloat16_matches_diffusers(const std::string& name, bool decode) {
+  const auto ref = reference(name);
+  const AutoencoderKL vae = load_autoencoder_kl(oracle_dir() / name / "vae", at::kBFloat16);
+  EXPECT_EQ(vae.dtype(), at::kBFloat16);
+  const GaussianPosterior posterior = vae.encode(ref.at("image").to(at::kBFloat16));
+  test::expect_bfloat16_parity(posterior.mean, ref.at("mean_bf16"), name + " mean");
+  test::expect_bfloat16_parity(posterior.logvar, ref.at("logvar_bf16"), name + " logvar");
+  if (decode) test::expect_bfloat16_parity(vae.decode_z(ref.at("z_bf16")), ref.at("decoded_bf16"), name + " decoded");
+}
+
+TEST(AutoencoderKl, MatchesDiffusersInBfloat16) {
+  ASSERT_NO_FATAL_FAILURE(oracle_dir());
+  expect_bfloat16_matches_diffusers("two_blocks", false);
+  expect_bfloat16_matches_diffusers("three_blocks", true);
 }
 
 void copy_folder(const fs::path& from, const fs::path& to) {

@@ -4,6 +4,7 @@
 
 #include <functional>
 
+#include "bfloat16_parity.h"
 #include "clip_oracle_outputs.h"
 #include "genzi/core/atomic_file.h"
 #include "test_errors.h"
@@ -23,6 +24,10 @@ void expect_text_parity(const std::string& name, Activation activation, std::int
   const ClipTextOutput out = model.forward(reference.at("input_ids"));
   EXPECT_LT(test::max_abs_difference(out.last_hidden_state, reference.at("last_hidden_state")), kTolerance);
   EXPECT_LT(test::max_abs_difference(out.pooler_output, reference.at("pooler_output")), kTolerance);
+
+  const ClipTextOutput out_bf16 = load_clip_text_model(dir, at::kBFloat16).forward(reference.at("input_ids"));
+  test::expect_bfloat16_parity(out_bf16.last_hidden_state, reference.at("last_hidden_state_bf16"), name + " bf16");
+  test::expect_bfloat16_parity(out_bf16.pooler_output, reference.at("pooler_output_bf16"), name + " bf16 pooled");
 }
 
 // A copy of an oracle text model folder whose weights `edit` changes, saved under `weight_file`.

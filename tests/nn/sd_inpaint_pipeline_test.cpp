@@ -13,6 +13,7 @@
 
 #include "genzi/core/tensor_io.h"
 #include "genzi/nn/json_config.h"
+#include "bfloat16_parity.h"
 #include "test_errors.h"
 #include "test_oracle.h"
 #include "test_paths.h"
@@ -121,6 +122,21 @@ TEST(StableDiffusionInpaint, MatchesDiffusers) {
   const at::Tensor binarised = (reference().at("mask") >= 0.5).to(at::kFloat);
   ASSERT_EQ(result.masks.size(), static_cast<std::size_t>(kSteps));
   for (const at::Tensor& mask : result.masks) EXPECT_TRUE(mask.equal(binarised));
+}
+
+// The whole run in bfloat16 against diffusers' pipeline loaded with torch_dtype=torch.bfloat16, from the noise it
+// drew (its posterior noise is drawn in bfloat16, ours in float32 and cast, so the test replays its draw).
+TEST(StableDiffusionInpaint, MatchesDiffusersInBfloat16) {
+  ASSERT_NO_FATAL_FAILURE(oracle_dir());
+  InpaintOptions options;
+  options.dtype = at::kBFloat16;
+  StableDiffusionInpaint pipe = StableDiffusionInpaint::load(oracle_dir() / "pipeline", options);
+  ReplayNoise noise({reference().at("initial_noise"), reference().at("posterior_noise_bf16")});
+  const InpaintResult result = pipe.run(reference_request(noise, nullptr));
+  EXPECT_EQ(noise.consumed(), 2u);
+  // The image is float32 holding the bfloat16 decode's values, so the cast back is exact.
+  test::expect_bfloat16_parity(result.image.to(at::kBFloat16), reference().at("output_bf16"), "image");
+  test::expect_bfloat16_parity(result.latents, reference().at("latents_bf16"), "latents");
 }
 
 TEST(StableDiffusionInpaint, MaskChangeReencodesAndDrawsOneMoreNoise) {

@@ -7,6 +7,7 @@
 
 #include "genzi/core/atomic_file.h"
 #include "genzi/core/tensor_io.h"
+#include "bfloat16_parity.h"
 #include "test_errors.h"
 #include "test_oracle.h"
 #include "test_paths.h"
@@ -69,6 +70,24 @@ void expect_parity(const std::string& name) {
 TEST(UnetParity, Sd15StyleConvProjectionsAndOneHeadCount) { expect_parity("sd15"); }
 
 TEST(UnetParity, Sd2StyleLinearProjectionsAndHeadCountList) { expect_parity("sd2"); }
+
+// The odd-sized latent: at the 16² one, sd15's deepest attention has too few products for torch's bfloat16
+// baddbmm to sum in float32 (see unet_oracle.py).
+void expect_bfloat16_parity(const std::string& name) {
+  const fs::path& dir = oracle_dir();
+  ASSERT_FALSE(::testing::Test::HasFatalFailure());
+  const std::map<std::string, at::Tensor> io = load_safetensors(dir / (name + "_io.safetensors"));
+  const UNet2DCondition unet = load_unet_2d_condition(dir / name, at::kBFloat16);
+  EXPECT_EQ(unet.dtype(), at::kBFloat16);
+  at::NoGradGuard no_grad;
+  const at::Tensor out = unet.forward(io.at("sample_odd").to(at::kBFloat16), io.at("timestep"),
+                                      io.at("encoder_hidden_states").to(at::kBFloat16));
+  test::expect_bfloat16_parity(out, io.at("out_odd_bf16"), name + " out_odd");
+}
+
+TEST(UnetParity, Sd15StyleInBfloat16) { expect_bfloat16_parity("sd15"); }
+
+TEST(UnetParity, Sd2StyleInBfloat16) { expect_bfloat16_parity("sd2"); }
 
 TEST(UnetParity, TimestepEmbeddingPutsCosineFirst) {
   const at::Tensor emb = timestep_embedding(at::tensor({0, 500}, at::kLong), 8, true, 0);

@@ -12,7 +12,10 @@ Writes under DIR:
       initial_noise [1,4,8,8], passed as latents=; posterior_noise [1,4,8,8], the randn the VAE posterior sample drew
       from the generator; output [1,3,64,64], the pipeline's output_type="pt" image; latents, the final latents
       (step callback); timesteps [N] int64; maps [N, layers, S*S, 77]: per step, per cross-attention layer whose query
-      count is S*S (forward order), the head-averaged probabilities of the conditional half of the CFG batch.
+      count is S*S (forward order), the head-averaged probabilities of the conditional half of the CFG batch;
+      output_bf16, latents_bf16, posterior_noise_bf16: the same run with the pipeline loaded with
+      torch_dtype=torch.bfloat16 (the latents given as initial_noise cast to bfloat16; diffusers draws the posterior
+      noise in bfloat16), stored as float32.
 The run: DPMSolverMultistepScheduler.from_config(pipe.scheduler.config), guidance 7.5, N steps, strength 1.
 """
 import argparse
@@ -141,16 +144,36 @@ def main():
                       callback=callback, callback_steps=1).images
     assert pipe.scheduler.config.timestep_spacing == 'linspace'
     assert len(posterior_noise) == 1, len(posterior_noise)
+    latents, posterior = final['latents'], posterior_noise[0]
     assert len(store) % args.steps == 0 and store, len(store)
     layers = len(store) // args.steps
     maps = torch.stack([torch.cat(store[i * layers:(i + 1) * layers]) for i in range(args.steps)])
     inside = ((output > 0.01) & (output < 0.99)).float().mean().item()
     assert inside > 0.3, f'the output is mostly clamped ({inside:.2f} inside); the parity check would be weak'
 
+    # The same run with every component cast to bfloat16 (torch_dtype), from the same noise: diffusers casts the
+    # given latents and draws the posterior noise in bfloat16 (recorded as it was drawn).
+    pipe_bf16 = StableDiffusionInpaintPipeline.from_pretrained(
+        os.path.join(args.out, 'pipeline'), torch_dtype=torch.bfloat16, safety_checker=None,
+        requires_safety_checker=False)
+    pipe_bf16.scheduler = DPMSolverMultistepScheduler.from_config(pipe_bf16.scheduler.config)
+    pipe_bf16.set_progress_bar_config(disable=True)
+    pipe_bf16.unet.set_attn_processor(AttnProcessor())
+    posterior_noise.clear()
+    with torch.no_grad():
+        output_bf16 = pipe_bf16(prompt=args.prompt, negative_prompt=args.negative, image=image,
+                                mask_image=mask[None, None], height=SIZE, width=SIZE, num_inference_steps=args.steps,
+                                guidance_scale=7.5, latents=initial_noise.to(torch.bfloat16),
+                                generator=torch.Generator().manual_seed(11), output_type='pt', callback=callback,
+                                callback_steps=1).images
+    assert len(posterior_noise) == 1 and posterior_noise[0].dtype == torch.bfloat16
+
     save_file({
+        'output_bf16': output_bf16.float().contiguous(), 'latents_bf16': final['latents'].float().contiguous(),
+        'posterior_noise_bf16': posterior_noise[0].float().contiguous(),
         'image': image.contiguous(), 'mask': mask.contiguous(), 'initial_noise': initial_noise.contiguous(),
-        'posterior_noise': posterior_noise[0].contiguous(), 'output': output.float().contiguous(),
-        'latents': final['latents'].contiguous(), 'timesteps': pipe.scheduler.timesteps.to(torch.int64).contiguous(),
+        'posterior_noise': posterior.contiguous(), 'output': output.float().contiguous(),
+        'latents': latents.contiguous(), 'timesteps': pipe.scheduler.timesteps.to(torch.int64).contiguous(),
         'maps': maps.contiguous(),
     }, os.path.join(args.out, 'reference.safetensors'))
     print(f'{args.steps} steps, {layers} captured layers per step, {inside:.2f} of the output inside (0, 1)')

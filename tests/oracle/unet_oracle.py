@@ -12,13 +12,18 @@ writes, for each case NAME in (sd15, sd2):
           sd15's is 34×38, at least nn::WinogradThresholds' 32², so its first level's 3×3 convolutions take genzi's
           Winograd path (on sides that are not multiples of its 4×4 tiles);
       map.K [B, side², 77]: the cross-attention probabilities, averaged over heads, of the K-th attn2 call whose
-      query count is side² (side = the int64 scalar "tokens_side"), in forward order.
+      query count is side² (side = the int64 scalar "tokens_side"), in forward order;
+      out_odd_bf16: out_odd's model and inputs in bfloat16 (weights cast with .to(torch.bfloat16), inputs cast, no
+          autocast), as bfloat16. The odd sizes give every attention product at least 400 multiply-adds per matrix:
+          below that, torch 1.13's CPU baddbmm sums bfloat16 in bfloat16 instead of float32 (no SD size is that
+          small; genzi always sums in float32).
 
 sd15: 4 levels (CrossAttnDown ×3 + Down), layers_per_block 2, attention_head_dim one int (a head count),
       1×1-conv projections. sd2: 3 levels, layers_per_block 1, attention_head_dim a list, linear projections,
       two transformer layers on the middle level.
 """
 import argparse
+import copy
 import os
 
 import torch
@@ -86,10 +91,15 @@ def make_case(name, spec, out_dir):
         out_odd = model(sample_odd, spec["timestep"], text).sample
     assert captured, "no cross-attention layer at the capture size"
 
+    model_bf16 = copy.deepcopy(model).to(torch.bfloat16)
+    model_bf16.set_attn_processor(AttnProcessor())
+    with torch.no_grad():
+        out_odd_bf16 = model_bf16(sample_odd.to(torch.bfloat16), spec["timestep"], text.to(torch.bfloat16)).sample
+
     tensors = {
         "sample": sample, "sample_odd": sample_odd, "encoder_hidden_states": text,
         "timestep": spec["timestep"].clone(), "out": out, "out_odd": out_odd,
-        "tokens_side": torch.tensor(side, dtype=torch.int64),
+        "tokens_side": torch.tensor(side, dtype=torch.int64), "out_odd_bf16": out_odd_bf16.contiguous(),
     }
     for k, m in enumerate(captured):
         tensors[f"map.{k}"] = m.contiguous()

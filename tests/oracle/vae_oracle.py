@@ -7,7 +7,10 @@
                         (query, key, value, proj_attn), as early Hub uploads of the SD VAEs store them
         reference.safetensors   float32: image [B,3,H,W] in [-1,1], noise (the posterior noise a seeded CPU generator
                         draws), mean, logvar, std, latents = scaling_factor * posterior.sample(generator),
-                        decoded = vae.decode(latents / scaling_factor).sample, decoded_mean = decode(mean)
+                        decoded = vae.decode(latents / scaling_factor).sample, decoded_mean = decode(mean);
+                        and, as bfloat16, the same model cast with .to(torch.bfloat16) on the same inputs cast:
+                        mean_bf16, logvar_bf16 (encode(image)), z_bf16 (latents / scaling_factor, cast) and
+                        decoded_bf16 (decode(z_bf16))
 
 The script checks, and fails otherwise, that diffusers' own sample() with the seeded generator equals mean + std * noise
 for the saved noise, and that the legacy-named folder loads in diffusers (_convert_deprecated_attention_blocks) to
@@ -112,6 +115,14 @@ def make_case(out, name, case):
         assert torch.equal(value, legacy[key]), f'the legacy-named folder gives another {key}'
 
     tensors = {key: value.contiguous() for key, value in reference.items()}
+    model_bf16 = AutoencoderKL.from_pretrained(vae_dir).eval().to(torch.bfloat16)
+    with torch.no_grad():
+        posterior_bf16 = model_bf16.encode(image.to(torch.bfloat16)).latent_dist
+        tensors['mean_bf16'] = posterior_bf16.mean.contiguous()
+        tensors['logvar_bf16'] = posterior_bf16.logvar.contiguous()
+        scaled = (reference['latents'] / model_bf16.config.scaling_factor).to(torch.bfloat16)
+        tensors['z_bf16'] = scaled.contiguous()
+        tensors['decoded_bf16'] = model_bf16.decode(scaled).sample.contiguous()
     tensors['image'] = image.contiguous()
     tensors['noise'] = noise.contiguous()
     save_file(tensors, os.path.join(out, name, 'reference.safetensors'))

@@ -46,12 +46,8 @@ at::Tensor attention(const at::Tensor& q, const at::Tensor& k, const at::Tensor&
                                            options.max_score_bytes);
   const std::int64_t blocks = ceil_div(queries, rows);
 
-  // Contiguous [B·H, N, D] operands, so each head's products are plain GEMMs on row blocks. The scale goes into q
-  // once (as diffusers' baddbmm folds it into the product) rather than over every score.
-  at::Tensor qs = at::empty({batch, heads, queries, dim}, score_options);
-  qs.copy_(q);
-  if (options.scale != 1.0) qs.mul_(options.scale);
-  qs = qs.view({batch * heads, queries, dim});
+  // Contiguous [B·H, N, D] operands, so each head's products are plain GEMMs on row blocks.
+  const at::Tensor qs = q.to(score_type).contiguous().view({batch * heads, queries, dim});
   const at::Tensor ks = k.to(score_type).contiguous().view({batch * heads, keys, dim});
   const at::Tensor vs = v.contiguous().view({batch * heads, keys, value_dim});
   const at::Tensor mask = options.mask.defined() ? options.mask.to(score_type).expand({batch, heads, queries, keys})
@@ -68,6 +64,9 @@ at::Tensor attention(const at::Tensor& q, const at::Tensor& k, const at::Tensor&
   at::parallel_for(0, batch * blocks, 1, [&](std::int64_t first, std::int64_t last) {
     if (at::in_parallel_region()) omp_set_num_threads(1);
     const at::Tensor score_block = at::empty({rows, keys}, score_options);
+    const bool float_softmax = options.upcast_softmax && score_type != at::kFloat;
+    const at::Tensor float_block =
+        float_softmax ? at::empty({rows, keys}, score_options.dtype(at::kFloat)) : at::Tensor{};
     for (std::int64_t task = first; task < last; ++task) {
       const std::int64_t b = task / blocks, begin = (task % blocks) * rows, n = std::min(rows, queries - begin);
       at::Tensor scores = score_block.narrow(0, 0, n);
@@ -78,11 +77,22 @@ at::Tensor attention(const at::Tensor& q, const at::Tensor& k, const at::Tensor&
       }
       for (std::int64_t h = 0; h < heads; ++h) {
         const std::int64_t g = b * heads + h;
-        at::mm_out(scores, qs.select(0, g).narrow(0, begin, n), ks.select(0, g).t());
+        // The scale is the product's alpha, as diffusers' baddbmm applies it: the GEMM scales its sums before
+        // rounding them once, which in bfloat16 differs from scaling q or the scores separately.
+        at::addmm_out(scores, scores, qs.select(0, g).narrow(0, begin, n), ks.select(0, g).t(), /*beta=*/0,
+                      /*alpha=*/options.scale);
         if (mask.defined()) scores.add_(mask.select(0, b).select(0, h).narrow(0, begin, n));
         if (future_keys.defined()) scores.masked_fill_(future_keys, -std::numeric_limits<float>::infinity());
-        at::_softmax_out(scores, scores, -1, /*half_to_float=*/false);
-        if (head_sum.defined()) head_sum.select(0, b).narrow(0, begin, n).add_(scores);
+        if (float_softmax) {
+          at::Tensor probs = float_block.narrow(0, 0, n);
+          probs.copy_(scores);
+          at::_softmax_out(probs, probs, -1, /*half_to_float=*/false);
+          if (head_sum.defined()) head_sum.select(0, b).narrow(0, begin, n).add_(probs);
+          scores.copy_(probs);
+        } else {
+          at::_softmax_out(scores, scores, -1, /*half_to_float=*/false);
+          if (head_sum.defined()) head_sum.select(0, b).narrow(0, begin, n).add_(scores);
+        }
         at::Tensor block_out = out.select(0, g).narrow(0, begin, n);
         if (scores.scalar_type() == vs.scalar_type()) {
           at::mm_out(block_out, scores, vs.select(0, g));

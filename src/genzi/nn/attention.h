@@ -13,10 +13,11 @@ namespace genzi::nn {
 inline constexpr std::int64_t kDefaultMaxScoreBytes = std::int64_t{2} << 20;
 
 struct AttentionOptions {
-  double scale = 1.0;           // applied to q·kᵀ (usually 1/√head_dim)
+  double scale = 1.0;           // the q·kᵀ product's alpha (usually 1/√head_dim): summed, scaled, then rounded once
   at::Tensor mask{};            // additive, broadcastable to [B, H, Nq, Nk]; undefined for none
   bool causal = false;          // query i sees keys 0..i (CLIP's text tower)
   bool upcast = false;          // scores and softmax in float32 whatever the input dtype (diffusers' upcast_attention)
+  bool upcast_softmax = false;  // scores rounded to the input dtype, the softmax in float32 (diffusers' upcast_softmax)
   std::int64_t max_score_bytes = kDefaultMaxScoreBytes;  // the scores of one query block and one head
   at::Tensor* head_mean_probs = nullptr;  // when set: the softmax probabilities averaged over heads, [B, Nq, Nk]
 };

@@ -153,9 +153,11 @@ at::Tensor VaeMidAttention::operator()(const at::Tensor& x, std::int64_t max_sco
   const at::Tensor tokens = group_norm(x).view({batch, channels, height * width}).transpose(1, 2);
   // One head of every channel: attention_head_dim is the block's channel count.
   const at::Tensor q = to_q(tokens).unsqueeze(1), k = to_k(tokens).unsqueeze(1), v = to_v(tokens).unsqueeze(1);
-  const at::Tensor mixed = attention(q, k, v, {.scale = 1.0 / std::sqrt(static_cast<double>(channels)), .upcast = true,
-                                               .max_score_bytes = max_score_bytes})
-                               .squeeze(1);
+  // diffusers builds this layer with upcast_softmax only: scores in the weights' dtype, the softmax in float32.
+  const AttentionOptions options{.scale = 1.0 / std::sqrt(static_cast<double>(channels)),
+                                 .upcast_softmax = true,
+                                 .max_score_bytes = max_score_bytes};
+  const at::Tensor mixed = attention(q, k, v, options).squeeze(1);
   // residual_connection; rescale_output_factor is 1 in the VAE.
   return to_out(mixed).transpose(1, 2).reshape({batch, channels, height, width}) + x;
 }
