@@ -73,7 +73,7 @@ TEST(UnetParity, Sd2StyleLinearProjectionsAndHeadCountList) { expect_parity("sd2
 
 // The odd-sized latent: at the 16² one, sd15's deepest attention has too few products for torch's bfloat16
 // baddbmm to sum in float32 (see unet_oracle.py).
-void expect_bfloat16_parity(const std::string& name) {
+void expect_unet_bfloat16_parity(const std::string& name) {
   const fs::path& dir = oracle_dir();
   ASSERT_FALSE(::testing::Test::HasFatalFailure());
   const std::map<std::string, at::Tensor> io = load_safetensors(dir / (name + "_io.safetensors"));
@@ -85,9 +85,9 @@ void expect_bfloat16_parity(const std::string& name) {
   test::expect_bfloat16_parity(out, io.at("out_odd_bf16"), name + " out_odd");
 }
 
-TEST(UnetParity, Sd15StyleInBfloat16) { expect_bfloat16_parity("sd15"); }
+TEST(UnetParity, Sd15StyleInBfloat16) { expect_unet_bfloat16_parity("sd15"); }
 
-TEST(UnetParity, Sd2StyleInBfloat16) { expect_bfloat16_parity("sd2"); }
+TEST(UnetParity, Sd2StyleInBfloat16) { expect_unet_bfloat16_parity("sd2"); }
 
 TEST(UnetParity, TimestepEmbeddingPutsCosineFirst) {
   const at::Tensor emb = timestep_embedding(at::tensor({0, 500}, at::kLong), 8, true, 0);

@@ -114,9 +114,12 @@ def main():
     args = parser.parse_args()
     os.makedirs(args.out, exist_ok=True)
 
+    def use_dpm_solver(pipeline):
+        pipeline.scheduler = DPMSolverMultistepScheduler.from_config(pipeline.scheduler.config)
+        pipeline.set_progress_bar_config(disable=True)
+
     pipe = build_pipeline(args.out)
-    pipe.scheduler = DPMSolverMultistepScheduler.from_config(pipe.scheduler.config)
-    pipe.set_progress_bar_config(disable=True)
+    use_dpm_solver(pipe)
 
     store = []
     processors = {key: CaptureProcessor(args.side * args.side, store, conditional_half=True) if key.endswith('attn2.processor')
@@ -136,15 +139,21 @@ def main():
         final['latents'] = latents.clone()
 
     image, mask = inputs()
+
+    def run(pipeline, initial_latents):
+        """One inpainting from the given latents: its image, its final latents and the one posterior noise it drew."""
+        posterior_noise.clear()
+        with torch.no_grad():
+            result = pipeline(prompt=args.prompt, negative_prompt=args.negative, image=image,
+                              mask_image=mask[None, None], height=SIZE, width=SIZE, num_inference_steps=args.steps,
+                              guidance_scale=7.5, latents=initial_latents, generator=torch.Generator().manual_seed(11),
+                              output_type='pt', callback=callback, callback_steps=1).images
+        assert len(posterior_noise) == 1, len(posterior_noise)
+        return result, final['latents'], posterior_noise[0]
+
     initial_noise = torch.randn((1, 4, SIZE // 8, SIZE // 8), generator=torch.Generator().manual_seed(3))
-    with torch.no_grad():
-        output = pipe(prompt=args.prompt, negative_prompt=args.negative, image=image, mask_image=mask[None, None],
-                      height=SIZE, width=SIZE, num_inference_steps=args.steps, guidance_scale=7.5,
-                      latents=initial_noise, generator=torch.Generator().manual_seed(11), output_type='pt',
-                      callback=callback, callback_steps=1).images
+    output, latents, posterior = run(pipe, initial_noise)
     assert pipe.scheduler.config.timestep_spacing == 'linspace'
-    assert len(posterior_noise) == 1, len(posterior_noise)
-    latents, posterior = final['latents'], posterior_noise[0]
     assert len(store) % args.steps == 0 and store, len(store)
     layers = len(store) // args.steps
     maps = torch.stack([torch.cat(store[i * layers:(i + 1) * layers]) for i in range(args.steps)])
@@ -156,21 +165,14 @@ def main():
     pipe_bf16 = StableDiffusionInpaintPipeline.from_pretrained(
         os.path.join(args.out, 'pipeline'), torch_dtype=torch.bfloat16, safety_checker=None,
         requires_safety_checker=False)
-    pipe_bf16.scheduler = DPMSolverMultistepScheduler.from_config(pipe_bf16.scheduler.config)
-    pipe_bf16.set_progress_bar_config(disable=True)
+    use_dpm_solver(pipe_bf16)
     pipe_bf16.unet.set_attn_processor(AttnProcessor())
-    posterior_noise.clear()
-    with torch.no_grad():
-        output_bf16 = pipe_bf16(prompt=args.prompt, negative_prompt=args.negative, image=image,
-                                mask_image=mask[None, None], height=SIZE, width=SIZE, num_inference_steps=args.steps,
-                                guidance_scale=7.5, latents=initial_noise.to(torch.bfloat16),
-                                generator=torch.Generator().manual_seed(11), output_type='pt', callback=callback,
-                                callback_steps=1).images
-    assert len(posterior_noise) == 1 and posterior_noise[0].dtype == torch.bfloat16
+    output_bf16, latents_bf16, posterior_bf16 = run(pipe_bf16, initial_noise.to(torch.bfloat16))
+    assert posterior_bf16.dtype == torch.bfloat16
 
     save_file({
-        'output_bf16': output_bf16.float().contiguous(), 'latents_bf16': final['latents'].float().contiguous(),
-        'posterior_noise_bf16': posterior_noise[0].float().contiguous(),
+        'output_bf16': output_bf16.float().contiguous(), 'latents_bf16': latents_bf16.float().contiguous(),
+        'posterior_noise_bf16': posterior_bf16.float().contiguous(),
         'image': image.contiguous(), 'mask': mask.contiguous(), 'initial_noise': initial_noise.contiguous(),
         'posterior_noise': posterior.contiguous(), 'output': output.float().contiguous(),
         'latents': latents.contiguous(), 'timesteps': pipe.scheduler.timesteps.to(torch.int64).contiguous(),

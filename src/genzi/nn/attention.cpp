@@ -42,6 +42,7 @@ at::Tensor attention(const at::Tensor& q, const at::Tensor& k, const at::Tensor&
   const std::int64_t value_dim = v.size(3);
   const at::ScalarType score_type = options.upcast ? at::kFloat : q.scalar_type();
   const at::TensorOptions score_options = q.options().dtype(score_type);
+  const bool float_softmax = options.upcast_softmax && score_type != at::kFloat;
   const std::int64_t rows = rows_per_block(batch, queries, keys, static_cast<std::int64_t>(at::elementSize(score_type)),
                                            options.max_score_bytes);
   const std::int64_t blocks = ceil_div(queries, rows);
@@ -64,7 +65,6 @@ at::Tensor attention(const at::Tensor& q, const at::Tensor& k, const at::Tensor&
   at::parallel_for(0, batch * blocks, 1, [&](std::int64_t first, std::int64_t last) {
     if (at::in_parallel_region()) omp_set_num_threads(1);
     const at::Tensor score_block = at::empty({rows, keys}, score_options);
-    const bool float_softmax = options.upcast_softmax && score_type != at::kFloat;
     const at::Tensor float_block =
         float_softmax ? at::empty({rows, keys}, score_options.dtype(at::kFloat)) : at::Tensor{};
     for (std::int64_t task = first; task < last; ++task) {
@@ -83,16 +83,10 @@ at::Tensor attention(const at::Tensor& q, const at::Tensor& k, const at::Tensor&
                       /*alpha=*/options.scale);
         if (mask.defined()) scores.add_(mask.select(0, b).select(0, h).narrow(0, begin, n));
         if (future_keys.defined()) scores.masked_fill_(future_keys, -std::numeric_limits<float>::infinity());
-        if (float_softmax) {
-          at::Tensor probs = float_block.narrow(0, 0, n);
-          probs.copy_(scores);
-          at::_softmax_out(probs, probs, -1, /*half_to_float=*/false);
-          if (head_sum.defined()) head_sum.select(0, b).narrow(0, begin, n).add_(probs);
-          scores.copy_(probs);
-        } else {
-          at::_softmax_out(scores, scores, -1, /*half_to_float=*/false);
-          if (head_sum.defined()) head_sum.select(0, b).narrow(0, begin, n).add_(scores);
-        }
+        at::Tensor probs = float_softmax ? float_block.narrow(0, 0, n).copy_(scores) : scores;
+        at::_softmax_out(probs, probs, -1, /*half_to_float=*/false);
+        if (head_sum.defined()) head_sum.select(0, b).narrow(0, begin, n).add_(probs);
+        if (float_softmax) scores.copy_(probs);
         at::Tensor block_out = out.select(0, g).narrow(0, begin, n);
         if (scores.scalar_type() == vs.scalar_type()) {
           at::mm_out(block_out, scores, vs.select(0, g));
