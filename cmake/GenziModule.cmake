@@ -41,8 +41,7 @@ function(genzi_test module)
     genzi_use_torch_pch(${target} SOURCES ${ARG_TORCH_SOURCES})
   endif()
   target_compile_definitions(${target} PRIVATE
-    GENZI_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    GENZI_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+    GENZI_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   genzi_register_test_suites(${target})
 endfunction()
 

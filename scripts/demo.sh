@@ -4,5 +4,6 @@
 set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 "$repo/scripts/install-deps.sh"
-"$repo/scripts/build.sh"
+# Only the genzi executable: the tests' and benchmarks' targets are built by scripts/test.sh and bench/.
+GENZI_TARGETS=genzi "$repo/scripts/build.sh"
 "$repo/build/bin/genzi" demo --out "${1:-$repo/runs/demo}"

@@ -15,7 +15,15 @@ packages=(
   clang libclang-rt-14-dev
   python3-venv python3-numpy python3-pip
   chromium  # headless browser: tests/export/report_html_test.cpp loads report.html and checks its images load
+  blender  # headless: scripts/blender-check.sh, which tests/pipeline/generate_test.cpp runs on its results
 )
+
+# Node.js and npm run the Khronos glTF validator (scripts/setup-oracles.sh). Any node on PATH will do, so they are
+# only asked for when missing: Debian's npm conflicts with NodeSource's nodejs (which bundles npm), and asking for
+# both on such a machine would make apt refuse the whole install.
+if ! command -v node > /dev/null || ! command -v npm > /dev/null; then
+  packages+=(nodejs npm)
+fi
 
 sudo_cmd=()
 if [ "$(id -u)" -ne 0 ]; then sudo_cmd=(sudo); fi

@@ -2,17 +2,15 @@
 
 #include <unistd.h>
 
-#include <cstdlib>
 #include <string>
 
 namespace genzi::test {
 
 std::filesystem::path source_dir() { return GENZI_SOURCE_DIR; }
 
-std::filesystem::path shared_dir() {
-  if (const char* env = std::getenv("GENZI_SHARED_DIR"); env != nullptr && *env != '\0') return env;
-  return std::filesystem::weakly_canonical(GENZI_SHARED_DIR);
-}
+std::filesystem::path scenes_dir() { return source_dir() / "data" / "scenes"; }
+
+std::filesystem::path test_data_dir() { return source_dir() / "tests" / "data"; }
 
 std::filesystem::path scratch_root() {
   return std::filesystem::temp_directory_path() / ("genzi-test-" + std::to_string(getuid())) / std::to_string(getpid());

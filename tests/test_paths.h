@@ -7,8 +7,10 @@ namespace genzi::test {
 
 // The project checkout (for configs/ and shipped data).
 std::filesystem::path source_dir();
-// ../shared beside the checkout (third-party scenes, manifests); GENZI_SHARED_DIR overrides it.
-std::filesystem::path shared_dir();
+// The third-party scenes shipped with the repository (data/scenes, each with its ATTRIBUTION.txt).
+std::filesystem::path scenes_dir();
+// Files that only the tests read (tests/data: checkpoint key manifests, fixtures).
+std::filesystem::path test_data_dir();
 // This test process's own folder under the system temp dir: ctest runs each test in its own process, two at a
 // time, so processes must never share (and clear) each other's scratch folders.
 std::filesystem::path scratch_root();

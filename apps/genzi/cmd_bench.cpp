@@ -1,4 +1,4 @@
-// genzi bench lift --json out.json [--body standin|fullsize|PATH] [--cases NAME,NAME] [--scenes DIR] [--no-ablation]
+// genzi bench lift --json out.json [--body standin|PATH] [--cases NAME,NAME] [--scenes DIR] [--no-ablation]
 // [--draws N] [--config F] [--set k=v]...: the lifting ground-truth benchmark (lift/synthetic_benchmark.h). Prints one line per
 // case and the summary, and writes the whole report as JSON.
 #include <CLI/CLI.hpp>
@@ -49,9 +49,9 @@ void add_bench_command(CLI::App& app) {
   auto args = std::make_shared<BenchLiftArgs>();
   CLI::App* lift = bench->add_subcommand("lift", "the lifting ground-truth benchmark on synthetic keypoints");
   lift->add_option("--json", args->json_file, "output report (JSON)")->required();
-  lift->add_option("--body", args->body, "standin | fullsize (SMPL-X-sized synthetic) | an SMPL-X npz path");
+  lift->add_option("--body", args->body, "standin | an SMPL-X npz path");
   lift->add_option("--cases", args->cases, "case name filters (substrings), comma separated")->delimiter(',');
-  lift->add_option("--scenes", args->scenes_dir, "folder of the third-party scenes (default: $GENZI_SCENES_DIR or ../shared/scenes)");
+  lift->add_option("--scenes", args->scenes_dir, "folder of the third-party scenes (default: the repository's data/scenes)");
   lift->add_option("--draws", args->draws, "independent corruption draws per case (seeds), each fitted")
       ->check(CLI::PositiveNumber);
   lift->add_flag("--no-ablation", args->no_ablation, "skip the fixed-view-weight fits");

@@ -13,6 +13,7 @@
 #include "genzi/core/atomic_file.h"
 #include "genzi/core/image.h"
 #include "genzi/nn/clip_scorer.h"
+#include "genzi/nn/hf_cache.h"
 #include "nn_flags.h"
 
 namespace {
@@ -27,10 +28,11 @@ struct ClipScoreArgs {
 
 void run_clip_score(const ClipScoreArgs& args) {
   using namespace genzi;
+  const nn::ModelLocation clip = nn::locate_model(args.clip_dir, "--clip");
   std::vector<Image8> views;
   for (const std::string& file : args.images) views.push_back(read_image(file));
   const nn::ClipScorer scorer =
-      nn::ClipScorer::load(args.clip_dir, cli::model_dtype(args.model), cli::model_device(args.model));
+      nn::ClipScorer::load(clip.path, cli::model_dtype(args.model), cli::model_device(args.model));
   const std::vector<double> cosines = scorer.view_cosines(views, args.text);
   double mean = 0;
   for (double c : cosines) mean += c / double(cosines.size());
@@ -41,7 +43,7 @@ void run_clip_score(const ClipScoreArgs& args) {
   }
   std::printf("%.6f  mean over %zu image(s): \"%s\"\n", mean, cosines.size(), args.text.c_str());
   if (!args.json_file.empty()) {
-    const nlohmann::json record = {{"model", cli::model_record(args.clip_dir, args.model)},
+    const nlohmann::json record = {{"model", cli::model_record(clip, args.model)},
                                    {"text", args.text},
                                    {"images", per_image},
                                    {"score", mean}};
@@ -54,7 +56,9 @@ void run_clip_score(const ClipScoreArgs& args) {
 void add_clip_score_command(CLI::App& app) {
   auto args = std::make_shared<ClipScoreArgs>();
   CLI::App* cmd = app.add_subcommand("clip-score", "CLIP score of images against a prompt (the reference's ranking score)");
-  cmd->add_option("--clip", args->clip_dir, "a transformers CLIPModel folder with its tokenizer (openai/clip-vit-base-patch32)")
+  cmd->add_option("--clip", args->clip_dir,
+                  "a transformers CLIPModel folder with its tokenizer, or a Hugging Face repo id in the local cache "
+                  "(openai/clip-vit-base-patch32[@revision])")
       ->required();
   cmd->add_option("--image", args->images, "an image (repeat for several views)")->required();
   cmd->add_option("--text", args->text, "the prompt, e.g. \"a woman, sitting on a bench\"")->required();

@@ -1,6 +1,7 @@
 // genzi generate --scene F|builtin:room --prompt TEXT --at x,y,z --out DIR [--body F.npz] [--vposer F] [--force]
 // [--sd DIR --pose PATH [--clip DIR] [--dtype D] [--device D] [--variant V]] [--config F] [--set k=v]...: the
-// whole pipeline into one run folder (genzi/pipeline/generate.h); template mode unless --sd is given.
+// whole pipeline into one run folder (genzi/pipeline/generate.h); template mode unless --sd is given. The model
+// flags also take Hugging Face repo ids (org/name[@revision]), resolved offline in the local cache (nn/hf_cache.h).
 //
 // genzi demo [--out DIR]: the built-in furnished room, the stand-in body and template mode, three interactions
 // (sit on the bench, lie on the bed, climb the stairs) with the demo's lighter config (configs/demo.yaml, compiled
@@ -21,6 +22,7 @@
 #include "genzi/core/builtin_configs.h"
 #include "genzi/core/error.h"
 #include "genzi/core/log.h"
+#include "genzi/nn/hf_cache.h"
 #include "genzi/pipeline/generate.h"
 #include "genzi/scene/builtin_room.h"
 
@@ -56,6 +58,13 @@ void run_generate(const GenerateArgs& args) {
   request.force = args.force;
   request.config = cli::resolve_config(args.config);
   request.models = args.models;
+  // Hugging Face repo ids become their cache snapshots here, so the run (and its record) sees folders. Without --sd
+  // nothing is resolved: the pipeline's own error says that --pose / --clip need it.
+  if (args.models.real()) {
+    request.models.sd_dir = nn::resolve_model_location(args.models.sd_dir, "--sd").string();
+    request.models.pose_dir = nn::resolve_model_location(args.models.pose_dir, "--pose").string();
+    request.models.clip_dir = nn::resolve_model_location(args.models.clip_dir, "--clip").string();
+  }
   const pipeline::GenerateSummary summary = pipeline::generate(request);
   print_summary(summary);
   if (summary.status != "complete") throw Error("no result: " + summary.message, {.file = summary.report.string()});
@@ -105,6 +114,10 @@ void run_demo(const std::string& out, bool force) {
   std::string index = "<!doctype html><meta charset=\"utf-8\"><title>genzi demo</title><h1>genzi demo</h1>"
                       "<p><b>Template mode</b>: no image model was involved. Built-in room, generated stand-in body.</p><ul>";
   bool all_complete = true;
+  // First, so that whoever waits knows where to look.
+  std::printf("genzi demo: three interactions in template mode; reports will be in %s (index.html, <name>/report.html)\n",
+              fs::absolute(dir).string().c_str());
+  std::fflush(stdout);
   for (const DemoInteraction& d : kDemoInteractions) {
     std::printf("== %s: \"%s\"\n", d.name, d.prompt);
     pipeline::GenerateRequest request;
@@ -140,9 +153,12 @@ void add_generate_command(CLI::App& app) {
   generate->add_option("--vposer", args->vposer, "VPoser V02_05 weights (.ckpt, .npz, .safetensors); without: axis-angle pose");
   generate->add_flag("--force", args->force, "start over when --out holds a run of another request or config");
   generate->add_option("--sd", args->models.sd_dir,
-                       "real mode: a Stable Diffusion inpainting folder (diffusers layout; default: template mode)");
-  generate->add_option("--pose", args->models.pose_dir, "real mode: a ViTPose folder or a top-down ONNX file (needed with --sd)");
-  generate->add_option("--clip", args->models.clip_dir, "real mode: a CLIP folder; ranks the stage-0 fits by CLIP score");
+                       "real mode: a Stable Diffusion inpainting folder (diffusers layout) or a Hugging Face repo id "
+                       "(org/name[@revision]) in the local cache; default: template mode");
+  generate->add_option("--pose", args->models.pose_dir,
+                       "real mode: a ViTPose folder (or its repo id) or a top-down ONNX file (needed with --sd)");
+  generate->add_option("--clip", args->models.clip_dir,
+                       "real mode: a CLIP folder (or its repo id); ranks the stage-0 fits by CLIP score");
   generate->add_option("--dtype", args->models.dtype, "real mode: fp32 | bf16 (CPU) | fp16 (CUDA)")
       ->check(CLI::IsMember({"fp32", "bf16", "fp16"}));
   generate->add_option("--device", args->models.device, "real mode: cpu | cuda | cuda:N");

@@ -23,6 +23,7 @@
 #include "genzi/core/progress.h"
 #include "genzi/imagine/diffusion_inpainter.h"
 #include "genzi/imagine/inpaint_masks.h"
+#include "genzi/nn/hf_cache.h"
 #include "nn_flags.h"
 
 namespace {
@@ -52,6 +53,7 @@ void run_inpaint(const InpaintArgs& args) {
           {.field = "--mask", .expected = "--mask FILE (a fixed mask) or --dynamic (masks from the prompt)"});
   require(args.count >= 1, "the inpainting count must be positive",
           {.field = "--count", .value = std::to_string(args.count), .expected = ">= 1"});
+  const nn::ModelLocation sd = nn::locate_model(args.sd_dir, "--sd");  // before the images: a wrong id costs nothing
   const Image8 image = read_image(args.image_file);
   Image8 mask;
   if (!args.dynamic) {
@@ -74,8 +76,8 @@ void run_inpaint(const InpaintArgs& args) {
   const auto start = std::chrono::steady_clock::now();
   nn::InpaintOptions options = cli::inpaint_options(args.model);
   options.scheduler = args.scheduler;
-  log::info(fmt::format("loading {} ({}, {})", args.sd_dir, args.model.dtype, args.model.device));
-  nn::StableDiffusionInpaint pipeline = nn::StableDiffusionInpaint::load(args.sd_dir, options);
+  log::info(fmt::format("loading {} ({}, {})", sd.path.string(), args.model.dtype, args.model.device));
+  nn::StableDiffusionInpaint pipeline = nn::StableDiffusionInpaint::load(sd.path, options);
   const imagine::DiffusionInpainter inpainter(pipeline, args.settings);
   std::vector<std::int64_t> tokens;
   if (args.dynamic) tokens = inpainter.token_positions(args.prompt);  // a prompt without a person fails here, early
@@ -101,7 +103,7 @@ void run_inpaint(const InpaintArgs& args) {
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const nlohmann::json record = {
       {"mode", args.dynamic ? "dynamic" : "mask"},
-      {"model", cli::model_record(args.sd_dir, args.model)},
+      {"model", cli::model_record(sd, args.model)},
       {"scheduler", args.scheduler},
       {"image", args.image_file},
       {"mask", args.dynamic ? nlohmann::json(nullptr) : nlohmann::json(args.mask_file)},
@@ -128,7 +130,9 @@ void run_inpaint(const InpaintArgs& args) {
 void add_inpaint_command(CLI::App& app) {
   auto args = std::make_shared<InpaintArgs>();
   CLI::App* cmd = app.add_subcommand("inpaint", "Stable Diffusion inpainting of one image (dynamic or fixed mask)");
-  cmd->add_option("--sd", args->sd_dir, "a diffusers StableDiffusionInpaintPipeline folder (SD2- or SD1.5-inpainting)")
+  cmd->add_option("--sd", args->sd_dir,
+                  "a diffusers StableDiffusionInpaintPipeline folder (SD2- or SD1.5-inpainting), or a Hugging Face "
+                  "repo id (org/name[@revision]) in the local cache")
       ->required();
   cmd->add_option("--image", args->image_file, "the image (PNG/JPEG; sides multiples of 8)")->required();
   cmd->add_option("--mask", args->mask_file, "a fixed mask: white is repainted");

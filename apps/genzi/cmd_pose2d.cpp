@@ -1,6 +1,6 @@
-// genzi pose2d: the 2D keypoints of one person in one image, from a ViTPose / ViTPose+ folder or a top-down
-// ONNX model (pose2d/estimator_loader.h), for a box given as --box, as the bounding box of --mask, or the whole
-// image.
+// genzi pose2d: the 2D keypoints of one person in one image, from a ViTPose / ViTPose+ folder (or a Hugging Face
+// repo id of one in the local cache, nn/hf_cache.h) or a top-down ONNX model (pose2d/estimator_loader.h), for a box
+// given as --box, as the bounding box of --mask, or the whole image.
 //
 // --out kp.json     keypoints.json (lift/keypoints.h: the layout, hypothesis 0 with view 0), readable by
 //                   `genzi fit --keypoints`, plus a "pose2d" member with the image, the box, where it came from
@@ -30,6 +30,7 @@
 #include "genzi/core/image.h"
 #include "genzi/core/log.h"
 #include "genzi/lift/keypoints.h"
+#include "genzi/nn/hf_cache.h"
 #include "genzi/pose2d/estimator_loader.h"
 #include "genzi/pose2d/person_box.h"
 #include "nn_flags.h"
@@ -127,7 +128,8 @@ void run_pose2d(const Pose2dArgs& args) {
   using namespace genzi;
   require(args.box_text.empty() || args.mask_file.empty(), "give at most one of --box and --mask",
           {.field = "--box", .expected = "--box x0,y0,x1,y1, --mask FILE, or neither (the whole image)"});
-  const bool onnx = fs::path(args.model).extension() == ".onnx";
+  const nn::ModelLocation model = nn::locate_model(args.model, "--model");
+  const bool onnx = model.path.extension() == ".onnx";
   pose2d::EstimatorOptions options;
   options.dtype = cli::model_dtype(args.flags);
   options.device = cli::model_device(args.flags);
@@ -173,8 +175,8 @@ void run_pose2d(const Pose2dArgs& args) {
     box_from = "mask";
   }
 
-  log::info(fmt::format("loading {} ({}, {})", args.model, args.flags.dtype, args.flags.device));
-  const std::unique_ptr<pose2d::Estimator> estimator = pose2d::load_estimator(args.model, options);
+  log::info(fmt::format("loading {} ({}, {})", model.path.string(), args.flags.dtype, args.flags.device));
+  const std::unique_ptr<pose2d::Estimator> estimator = pose2d::load_estimator(model.path, options);
   const pose2d::PoseDetection detection = estimator->estimate(image, box);
 
   // keypoints.json holds scores >= 0: negative heatmap maxima become 0 (pose2d::view_keypoints), which means the
@@ -187,7 +189,11 @@ void run_pose2d(const Pose2dArgs& args) {
   const fs::path out(args.out_file);
   // The format's own writer keeps the keypoints exactly as `genzi fit` reads them; the record joins them. The
   // first pass goes to a side file, so `out` never exists without its record.
-  const nlohmann::json description = estimator->describe();
+  nlohmann::json description = estimator->describe();
+  if (model.from_hf_cache()) {  // describe() names the snapshot folder; the id is what a user would pass again
+    description["repo_id"] = model.repo_id;
+    description["revision"] = model.revision;
+  }
   const fs::path plain = out.string() + ".keypoints-only";
   write_keypoints_json(plain, file);
   nlohmann::json root = nlohmann::json::parse(read_file(plain));
@@ -215,7 +221,10 @@ void run_pose2d(const Pose2dArgs& args) {
 void add_pose2d_command(CLI::App& app) {
   auto args = std::make_shared<Pose2dArgs>();
   CLI::App* cmd = app.add_subcommand("pose2d", "2D keypoints of one person in an image (ViTPose folder or top-down ONNX)");
-  cmd->add_option("--model", args->model, "a ViTPose / ViTPose+ folder (transformers) or a top-down .onnx file")->required();
+  cmd->add_option("--model", args->model,
+                  "a ViTPose / ViTPose+ folder (transformers), a top-down .onnx file, or a Hugging Face repo id "
+                  "(org/name[@revision]) of a ViTPose folder in the local cache")
+      ->required();
   cmd->add_option("--image", args->image_file, "the image (PNG/JPEG)")->required();
   cmd->add_option("--box", args->box_text, "the person box x0,y0,x1,y1 in pixels (default: the whole image)");
   cmd->add_option("--mask", args->mask_file, "a mask whose nonzero pixels' bounding box is the person box");

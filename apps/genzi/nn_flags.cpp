@@ -26,9 +26,16 @@ nn::InpaintOptions inpaint_options(const ModelFlags& flags) {
   return options;
 }
 
-nlohmann::json model_record(const std::string& dir, const ModelFlags& flags) {
-  return {{"folder", dir}, {"kind", nn::check_model_folder(dir).kind}, {"dtype", flags.dtype},
-          {"device", flags.device}, {"variant", flags.variant}};
+nlohmann::json model_record(const nn::ModelLocation& model, const ModelFlags& flags) {
+  nlohmann::json record = {{"folder", model.path.string()}, {"kind", nn::check_model_folder(model.path).kind},
+                           {"dtype", flags.dtype}, {"device", flags.device}, {"variant", flags.variant}};
+  // The snapshot folder alone names a commit; the id says which repository a later run should ask for again.
+  if (model.from_hf_cache()) {
+    record["repo_id"] = model.repo_id;
+    record["revision"] = model.revision;
+    record["commit"] = model.commit;
+  }
+  return record;
 }
 
 }  // namespace genzi::cli

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "genzi/nn/hf_cache.h"
 #include "genzi/nn/sd_inpaint_pipeline.h"
 
 namespace CLI {
@@ -26,7 +27,8 @@ at::ScalarType model_dtype(const ModelFlags& flags);
 at::Device model_device(const ModelFlags& flags);
 nn::InpaintOptions inpaint_options(const ModelFlags& flags);
 
-// {"folder", "kind" (what genzi models check calls it), "dtype", "device", "variant"} for run records.
-nlohmann::json model_record(const std::string& dir, const ModelFlags& flags);
+// {"folder", "kind" (what genzi models check calls it), "dtype", "device", "variant"} for run records, plus
+// "repo_id", "revision" and "commit" when the folder is a Hugging Face cache snapshot (nn::locate_model).
+nlohmann::json model_record(const nn::ModelLocation& model, const ModelFlags& flags);
 
 }  // namespace genzi::cli

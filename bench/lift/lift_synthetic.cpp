@@ -1,4 +1,4 @@
-// genzi_lift_synthetic --json out.json [--body standin|fullsize|PATH] [--cases NAME,NAME] [--scenes DIR]
+// genzi_lift_synthetic --json out.json [--body standin|PATH] [--cases NAME,NAME] [--scenes DIR]
 // [--draws N] [--config F] [--set k=v]...: the lifting ground-truth benchmark as a plain measurement run (the same library
 // call as `genzi bench lift`). Results go to bench/README.md by hand.
 #include <CLI/CLI.hpp>
@@ -22,7 +22,7 @@ int main(int argc, char** argv) {
   int draws = 1;
   cli::ConfigFlags config_flags;
   app.add_option("--json", json_file, "output report (JSON)")->required();
-  app.add_option("--body", body, "standin | fullsize | an SMPL-X npz path");
+  app.add_option("--body", body, "standin | an SMPL-X npz path");
   app.add_option("--cases", cases, "case name filters (substrings), comma separated")->delimiter(',');
   app.add_option("--scenes", scenes_dir, "folder of the third-party scenes");
   app.add_option("--draws", draws, "independent corruption draws per case (seeds)")->check(CLI::PositiveNumber);

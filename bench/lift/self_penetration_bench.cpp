@@ -1,7 +1,7 @@
 // Self-penetration (float32, as in the fit): detection (grid broad phase + exact test) and the cone penalty's
-// forward + backward, at rest and with the left forearm pushed through the chest, on the stand-in body and on
-// the full-size synthetic one (SMPL-X's vertex count). Arguments: pose (0 rest, 1 arm through torso), body
-// (0 stand-in, 1 full size); BM_EnergyBackward also: evaluation (0 the CPU node, 1 the tensor ops of other devices).
+// forward + backward, at rest and with the left forearm pushed through the chest, on the stand-in body (SMPL-X's
+// vertex count). Arguments: pose (0 rest, 1 arm through torso); BM_EnergyBackward also: evaluation (0 the CPU node,
+// 1 the tensor ops of other devices).
 #include <benchmark/benchmark.h>
 #include <torch/types.h>
 #include <torch/utils.h>
@@ -14,7 +14,6 @@
 #include "genzi/body/model_data.h"
 #include "genzi/body/standin.h"
 #include "genzi/lift/self_penetration.h"
-#include "genzi/lift/synthetic_fullsize.h"
 
 namespace {
 
@@ -38,14 +37,10 @@ Bodies make_bodies(const genzi::NpzArchive& archive) {
   return b;
 }
 
-const Bodies& bodies(int64_t which) {
+const Bodies& bodies(const benchmark::State&) {
   static const Bodies standin = make_bodies(genzi::body::make_standin_model());
-  if (which == 0) return standin;
-  static const Bodies fullsize = make_bodies(genzi::lift::make_fullsize_synthetic_model());
-  return fullsize;
+  return standin;
 }
-
-const Bodies& bodies(const benchmark::State& state) { return bodies(state.range(1)); }
 
 const at::Tensor& pose_vertices(const benchmark::State& state) {
   return state.range(0) == 0 ? bodies(state).rest : bodies(state).arm_through_torso;
@@ -55,8 +50,7 @@ void report(benchmark::State& state, const SelfCollisions& found) {
   state.counters["pairs"] = static_cast<double>(found.pairs.size(0));
   state.counters["candidates"] = static_cast<double>(found.candidates);
   state.counters["faces"] = static_cast<double>(bodies(state).faces.size(0));
-  state.SetLabel(std::string(state.range(0) == 0 ? "rest" : "arm_through_torso") +
-                 (state.range(1) == 0 ? ", stand-in" : ", full size"));
+  state.SetLabel(state.range(0) == 0 ? "rest" : "arm_through_torso");
 }
 
 void BM_Detect(benchmark::State& state) {
@@ -68,7 +62,7 @@ void BM_Detect(benchmark::State& state) {
   }
   report(state, found);
 }
-BENCHMARK(BM_Detect)->ArgsProduct({{0, 1}, {0, 1}})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Detect)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 // The fit's detector on a body that has not moved since its last search: the candidates are reused.
 void BM_DetectReused(benchmark::State& state) {
@@ -83,7 +77,7 @@ void BM_DetectReused(benchmark::State& state) {
   state.counters["rebuilds"] = static_cast<double>(detector.rebuilds());
   state.counters["cached"] = static_cast<double>(detector.cached_candidates());
 }
-BENCHMARK(BM_DetectReused)->ArgsProduct({{0, 1}, {0, 1}})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DetectReused)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 // The fit's usual case: the body moves beyond the reuse margin between calls, so candidates cannot be reused.
 // The vertices walk back and forth along 32 steps from rest to the arm through the torso (about 1 cm a step for
@@ -105,17 +99,17 @@ void BM_DetectMoved(benchmark::State& state) {
     benchmark::DoNotOptimize(found.pairs.data_ptr());
   }
   report(state, found);
-  state.SetLabel(std::string("walk from rest to arm_through_torso") + (state.range(1) == 0 ? ", stand-in" : ", full size"));
+  state.SetLabel("walk from rest to arm_through_torso");
   state.counters["rebuilds_per_call"] = static_cast<double>(detector.rebuilds()) / static_cast<double>(calls);
   state.counters["exact_per_call"] = static_cast<double>(detector.exact_searches()) / static_cast<double>(calls);
 }
-BENCHMARK(BM_DetectMoved)->Args({0, 0})->Args({0, 1})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DetectMoved)->Arg(0)->Unit(benchmark::kMillisecond);
 
 void BM_EnergyBackward(benchmark::State& state) {
   const at::Tensor vertices = pose_vertices(state).clone().requires_grad_(true);
   const SelfCollisions found = genzi::lift::find_self_collisions(vertices, bodies(state).faces);
-  // Third argument: 0 the CPU's autograd node, 1 the tensor ops of other devices.
-  const auto evaluation = state.range(2) == 0 ? genzi::lift::PenaltyEvaluation::automatic
+  // Second argument: 0 the CPU's autograd node, 1 the tensor ops of other devices.
+  const auto evaluation = state.range(1) == 0 ? genzi::lift::PenaltyEvaluation::automatic
                                               : genzi::lift::PenaltyEvaluation::tensor_ops;
   double value = 0;
   for (auto _ : state) {
@@ -126,6 +120,6 @@ void BM_EnergyBackward(benchmark::State& state) {
   report(state, found);
   state.counters["energy"] = value;
 }
-BENCHMARK(BM_EnergyBackward)->ArgsProduct({{0, 1}, {0, 1}, {0, 1}})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_EnergyBackward)->ArgsProduct({{0, 1}, {0, 1}})->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -6,6 +6,7 @@ set(GENZI_BODY_TEST_SOURCES
 )
 set(GENZI_BODY_TEST_TORCH_SOURCES
   rotations_test.cpp kinematic_chain_test.cpp skinning_weights_test.cpp lbs_test.cpp model_data_test.cpp body_model_test.cpp export_test.cpp parity_test.cpp
+  model_vertex_order_test.cpp
 )
 # --- end SMPL-X body model ---
 

@@ -17,6 +17,7 @@
 #include "genzi/body/standin.h"
 #include "genzi/body/standin_shape.h"
 #include "genzi/body/standin_skeleton.h"
+#include "genzi/body/vertex_joints.h"
 #include "genzi/core/npy.h"
 #include "standin_lbs.h"
 #include "test_paths.h"
@@ -177,9 +178,12 @@ TEST(Standin, LayoutIsSmplxAndGenerationIsDeterministic) {
   const Model& m = model();
   const NpzArchive& a = m.archive;
   const std::int64_t V = m.V();
-  EXPECT_GE(V, 5000);
-  EXPECT_LE(V, 10000);
+  // SMPL-X's vertex count, the features smplx reads its extra joints from at SMPL-X's ids.
+  EXPECT_EQ(V, 10475);
+  EXPECT_EQ(a.at("genzi_vertex_joint_ids").to_ints(),
+            std::vector<std::int64_t>(kSmplxVertexJointIds.begin(), kSmplxVertexJointIds.end()));
   const std::int64_t F = a.at("f").shape[0];
+  EXPECT_EQ(F, 2 * V - 4);  // a closed genus-0 surface
 
   struct Expect {
     const char* key;
@@ -219,7 +223,7 @@ TEST(Standin, LayoutIsSmplxAndGenerationIsDeterministic) {
   for (int j = 0; j < 55; ++j) EXPECT_EQ(tree[static_cast<std::size_t>(55 + j)], j);
 
   for (const double p : a.at("posedirs").to_doubles()) ASSERT_EQ(p, 0.0);
-  EXPECT_EQ(a.at("genzi_standin").to_ints(), std::vector<std::int64_t>{1});
+  EXPECT_EQ(a.at("genzi_standin").to_ints(), std::vector<std::int64_t>{2});
   for (const std::int64_t f : a.at("f").to_ints()) ASSERT_LT(f, V);
 
   // Hand pose spaces: orthonormal rows, a relaxed mean (flexed, well under a right angle per joint).

@@ -48,9 +48,9 @@ std::map<std::string, at::Tensor> random_state_dict(const std::string& prefix, a
   return sd;
 }
 
-TEST(Vposer, WeightSpecsMatchTheSharedManifest) {
-  std::ifstream in(test::shared_dir() / "manifests/vposer_v2_ckpt_state_dict.tsv");
-  ASSERT_TRUE(in) << "missing manifest under " << test::shared_dir();
+TEST(Vposer, WeightSpecsMatchTheCheckpointManifest) {
+  std::ifstream in(test::test_data_dir() / "manifests" / "vposer_v2_ckpt_state_dict.tsv");
+  ASSERT_TRUE(in) << "missing manifest under " << test::test_data_dir();
   std::vector<std::pair<std::string, std::string>> rows;
   std::string line;
   while (std::getline(in, line)) {

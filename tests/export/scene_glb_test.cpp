@@ -16,6 +16,7 @@
 #include "genzi/scene/import.h"
 #include "genzi/scene/scene_builder.h"
 #include "test_errors.h"
+#include "test_gltf_validator.h"
 #include "test_paths.h"
 
 namespace genzi::exporting {
@@ -235,12 +236,12 @@ TEST(SceneGlb, TexturesAreEmbeddedAndUvsRoundTrip) {
   EXPECT_STREQ(file->mTextures[0]->achFormatHint, "png");
 }
 
-TEST(SceneGlb, SharedTexturedSceneRoundTrips) {
-  const fs::path source = test::shared_dir() / "scenes" / "kenney_platformer_level" / "kenney_platformer_level.glb";
+TEST(SceneGlb, ShippedTexturedSceneRoundTrips) {
+  const fs::path source = test::scenes_dir() / "kenney_platformer_level" / "kenney_platformer_level.glb";
   if (!fs::exists(source)) GTEST_SKIP() << "no " << source;
   const Scene scene = scene::load_scene(source);
   ASSERT_FALSE(scene.textures.empty());
-  const fs::path path = test::scratch_dir("scene_glb_shared") / "kenney.glb";
+  const fs::path path = test::scratch_dir("scene_glb_shipped") / "kenney.glb";
   write_scene_with_humans_glb(path, scene, {tetrahedron("human", {0.f, 0.f, 0.f})});
 
   const Scene loaded = scene::load_scene(path);
@@ -291,6 +292,43 @@ TEST(SceneGlb, FileIsBinaryGltf2WithEverythingEmbedded) {
     EXPECT_EQ(material.at("pbrMetallicRoughness").value("metallicFactor", 1.0), 0.0) << material.dump();
   // The textured material points at the embedded image.
   EXPECT_TRUE(json["materials"][0]["pbrMetallicRoughness"].contains("baseColorTexture"));
+}
+
+// What Assimp writes is only glTF as far as viewers are concerned if the Khronos validator says so: accessor bounds,
+// buffer-view alignment, index ranges, the GLB chunks. Every kind of export: textured with vertex attributes,
+// several humans, and a shipped third-party scene (whatever its importer handed over).
+TEST(SceneGlb, PassesTheKhronosValidator) {
+  const fs::path dir = test::scratch_dir("scene_glb_validator");
+  const fs::path textured = dir / "textured_with_human.glb";
+  write_scene_with_humans_glb(textured, textured_scene(), {tetrahedron("human", {2.f, 0.f, 0.f})});
+  ASSERT_NO_FATAL_FAILURE(test::expect_valid_gltf(textured, dir));
+
+  const fs::path room = dir / "room_with_humans.glb";
+  write_scene_with_humans_glb(room, scene::make_builtin_room(),
+                              {tetrahedron("human", {1.f, 0.5f, 0.f}), tetrahedron("human_2", {-1.f, -0.5f, 0.45f})});
+  ASSERT_NO_FATAL_FAILURE(test::expect_valid_gltf(room, dir));
+
+  // A zero-area face whose corners import without a normal (as two window frames of fzk_haus do): glTF wants
+  // unit normals there too.
+  Scene degenerate = textured_scene();
+  const auto first = std::uint32_t(degenerate.mesh.num_vertices());
+  for (int k = 0; k < 3; ++k) {
+    degenerate.mesh.positions.emplace_back(3.f, 0.f, 0.f);
+    degenerate.mesh.normals.emplace_back(Eigen::Vector3f::Zero());
+    degenerate.mesh.colors.emplace_back(1.f, 1.f, 1.f, 1.f);
+    if (!degenerate.mesh.uvs.empty()) degenerate.mesh.uvs.emplace_back(0.f, 0.f);
+  }
+  degenerate.mesh.faces.push_back({first, first + 1, first + 2});
+  degenerate.mesh.face_material.push_back(degenerate.mesh.face_material.back());
+  const fs::path zero_normals = dir / "zero_normals.glb";
+  write_scene_with_humans_glb(zero_normals, degenerate, {tetrahedron("human", {2.f, 0.f, 0.f})});
+  ASSERT_NO_FATAL_FAILURE(test::expect_valid_gltf(zero_normals, dir));
+
+  const fs::path source = test::scenes_dir() / "kenney_platformer_level" / "kenney_platformer_level.glb";
+  ASSERT_TRUE(fs::exists(source)) << "the shipped scene " << source << " is missing";
+  const fs::path shipped = dir / "kenney_with_human.glb";
+  write_scene_with_humans_glb(shipped, scene::load_scene(source), {tetrahedron("human", {0.f, 0.f, 0.f})});
+  ASSERT_NO_FATAL_FAILURE(test::expect_valid_gltf(shipped, dir));
 }
 
 TEST(SceneGlb, ErrorsNameTheFile) {

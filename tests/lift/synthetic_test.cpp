@@ -17,7 +17,6 @@
 #include "genzi/core/error.h"
 #include "genzi/lift/synthetic_benchmark.h"
 #include "genzi/lift/synthetic_cases.h"
-#include "genzi/lift/synthetic_fullsize.h"
 #include "genzi/lift/synthetic_observations.h"
 #include "genzi/lift/synthetic_poses.h"
 
@@ -260,25 +259,6 @@ TEST(SyntheticObservations, CleanOptionsGiveExactProjectionsAndSwapMirrorsSides)
   CorruptionOptions bad;
   bad.outlier_view_fraction = 1.5;
   EXPECT_THROW(synthesize_observations(cameras, truth, truth, bad), Error);
-}
-
-TEST(SyntheticFullsize, HasSmplxVertexCountAndTheStandinJoints) {
-  const NpzArchive fullsize = refine_to_vertex_count(standin_archive(), kSmplxVertexCount);
-  const body::ModelData data = body::model_data_from_npz(fullsize, "fullsize");
-  const body::ModelData original = body::model_data_from_npz(standin_archive(), "standin");
-  EXPECT_EQ(data.num_vertices(), kSmplxVertexCount);
-  EXPECT_EQ(data.num_faces(), original.num_faces() + 2 * (kSmplxVertexCount - original.num_vertices()));
-  EXPECT_TRUE(torch::equal(data.lmk_faces_idx, original.lmk_faces_idx));
-  EXPECT_TRUE(torch::equal(data.faces.index_select(0, data.lmk_faces_idx),
-                           original.faces.index_select(0, original.lmk_faces_idx)));
-  EXPECT_TRUE(torch::equal(data.vertex_joint_ids, original.vertex_joint_ids));
-  EXPECT_TRUE(torch::allclose(data.lbs_weights.sum(1), torch::ones({kSmplxVertexCount}), 1e-5, 1e-5));
-
-  const body::BodyModel big(data), small(original);
-  const at::Tensor betas = torch::linspace(-1, 1, 10).reshape({1, 10});
-  EXPECT_TRUE(torch::allclose(big.rest_joints(), small.rest_joints(), 0, 1e-6));
-  EXPECT_TRUE(torch::allclose(big.rest_joints(betas), small.rest_joints(betas), 0, 1e-6));
-  EXPECT_THROW(refine_to_vertex_count(fullsize, 100), Error);
 }
 
 // A clean case (exact projections, full confidence, no outliers) with a shortened schedule must land close.

@@ -4,12 +4,16 @@
 
 # --- model folders, weights, layers, attention ---
 set(GENZI_NN_TEST_SOURCES
-  json_config_test.cpp model_folder_test.cpp
+  json_config_test.cpp model_folder_test.cpp cpu_features.cpp
 )
 set(GENZI_NN_TEST_TORCH_SOURCES
   weights_test.cpp winograd_conv_test.cpp attention_test.cpp
 )
 # --- end model folders, weights, layers, attention ---
+
+# --- Hugging Face cache ---
+list(APPEND GENZI_NN_TEST_SOURCES hf_cache_test.cpp)
+# --- end Hugging Face cache ---
 
 # --- CLIP tokenizer ---
 list(APPEND GENZI_NN_TEST_SOURCES clip_tokenizer_test.cpp)

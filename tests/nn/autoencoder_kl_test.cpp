@@ -59,20 +59,34 @@ void expect_matches_diffusers(const std::string& name, const std::string& folder
 // In bfloat16: the posterior of both cases, and three_blocks' decode. two_blocks' peaked attention makes its
 // bfloat16 decode ill-conditioned: diffusers' own result moves by 0.24 with the thread count and by 0.99 between a
 // batch and its images decoded one by one (its float32 decode stays within 1e-4), so no rule can hold for it.
-void expect_bfloat16_matches_diffusers(const std::string& name, bool decode) {
+// `same_kernels`: the strict rule instead of the accuracy one (bfloat16_parity.h).
+void expect_bfloat16_matches_diffusers(const std::string& name, bool decode, bool same_kernels) {
   const auto ref = reference(name);
   const AutoencoderKL vae = load_autoencoder_kl(oracle_dir() / name / "vae", at::kBFloat16);
   EXPECT_EQ(vae.dtype(), at::kBFloat16);
+  const auto check = [&](const at::Tensor& actual, const std::string& key) {
+    if (same_kernels)
+      test::expect_bfloat16_same_kernels(actual, ref.at(key + "_bf16"), name + " " + key);
+    else
+      test::expect_bfloat16_accuracy(actual, ref.at(key + "_bf16"), ref.at(key + "_bf16_exact"), name + " " + key);
+  };
   const GaussianPosterior posterior = vae.encode(ref.at("image").to(at::kBFloat16));
-  test::expect_bfloat16_parity(posterior.mean, ref.at("mean_bf16"), name + " mean");
-  test::expect_bfloat16_parity(posterior.logvar, ref.at("logvar_bf16"), name + " logvar");
-  if (decode) test::expect_bfloat16_parity(vae.decode_z(ref.at("z_bf16")), ref.at("decoded_bf16"), name + " decoded");
+  check(posterior.mean, "mean");
+  check(posterior.logvar, "logvar");
+  if (decode) check(vae.decode_z(ref.at("z_bf16")), "decoded");
 }
 
-TEST(AutoencoderKl, MatchesDiffusersInBfloat16) {
+TEST(AutoencoderKl, Bfloat16AsAccurateAsDiffusers) {
   ASSERT_NO_FATAL_FAILURE(oracle_dir());
-  expect_bfloat16_matches_diffusers("two_blocks", false);
-  expect_bfloat16_matches_diffusers("three_blocks", true);
+  expect_bfloat16_matches_diffusers("two_blocks", false, false);
+  expect_bfloat16_matches_diffusers("three_blocks", true, false);
+}
+
+TEST(AutoencoderKl, Bfloat16MatchesDiffusersOnTheSameKernels) {
+  GENZI_SKIP_UNLESS_SAME_BFLOAT16_KERNELS();
+  ASSERT_NO_FATAL_FAILURE(oracle_dir());
+  expect_bfloat16_matches_diffusers("two_blocks", false, true);
+  expect_bfloat16_matches_diffusers("three_blocks", true, true);
 }
 
 void copy_folder(const fs::path& from, const fs::path& to) {

@@ -25,9 +25,31 @@ void expect_text_parity(const std::string& name, Activation activation, std::int
   EXPECT_LT(test::max_abs_difference(out.last_hidden_state, reference.at("last_hidden_state")), kTolerance);
   EXPECT_LT(test::max_abs_difference(out.pooler_output, reference.at("pooler_output")), kTolerance);
 
-  const ClipTextOutput out_bf16 = load_clip_text_model(dir, at::kBFloat16).forward(reference.at("input_ids"));
-  test::expect_bfloat16_parity(out_bf16.last_hidden_state, reference.at("last_hidden_state_bf16"), name + " bf16");
-  test::expect_bfloat16_parity(out_bf16.pooler_output, reference.at("pooler_output_bf16"), name + " bf16 pooled");
+}
+
+// genzi's and transformers' bfloat16 outputs with the exact result they approximate (bfloat16_parity.h).
+struct Bfloat16Outputs {
+  ClipTextOutput genzi;
+  std::map<std::string, at::Tensor> reference;
+};
+Bfloat16Outputs bfloat16_outputs(const std::string& name) {
+  auto reference = test::clip_reference(name + "/reference.safetensors");
+  ClipTextOutput out = load_clip_text_model(test::clip_oracle_dir() / name, at::kBFloat16).forward(reference.at("input_ids"));
+  return {std::move(out), std::move(reference)};
+}
+
+void expect_bfloat16_accuracy(const std::string& name) {
+  const auto [out, ref] = bfloat16_outputs(name);
+  test::expect_bfloat16_accuracy(out.last_hidden_state, ref.at("last_hidden_state_bf16"),
+                                 ref.at("last_hidden_state_bf16_exact"), name + " bf16");
+  test::expect_bfloat16_accuracy(out.pooler_output, ref.at("pooler_output_bf16"), ref.at("pooler_output_bf16_exact"),
+                                 name + " bf16 pooled");
+}
+
+void expect_bfloat16_same_kernels(const std::string& name) {
+  const auto [out, ref] = bfloat16_outputs(name);
+  test::expect_bfloat16_same_kernels(out.last_hidden_state, ref.at("last_hidden_state_bf16"), name + " bf16");
+  test::expect_bfloat16_same_kernels(out.pooler_output, ref.at("pooler_output_bf16"), name + " bf16 pooled");
 }
 
 // A copy of an oracle text model folder whose weights `edit` changes, saved under `weight_file`.
@@ -47,6 +69,17 @@ TEST(ClipTextModel, MatchesTransformersSd15StyleQuickGelu) {
 }
 
 TEST(ClipTextModel, MatchesTransformersSd2StyleGeluOddLayerCount) { expect_text_parity("text_sd2", Activation::gelu, 3); }
+
+TEST(ClipTextModel, Bfloat16AsAccurateAsTransformers) {
+  expect_bfloat16_accuracy("text_sd15");
+  expect_bfloat16_accuracy("text_sd2");
+}
+
+TEST(ClipTextModel, Bfloat16MatchesTransformersOnTheSameKernels) {
+  GENZI_SKIP_UNLESS_SAME_BFLOAT16_KERNELS();
+  expect_bfloat16_same_kernels("text_sd15");
+  expect_bfloat16_same_kernels("text_sd2");
+}
 
 TEST(ClipTextModel, LoadsTheFp16VariantAndIgnoresPositionIds) {
   const fs::path dir = edited_copy("fp16", "model.fp16.safetensors", [](auto& tensors) {

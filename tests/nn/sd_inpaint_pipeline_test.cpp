@@ -126,17 +126,32 @@ TEST(StableDiffusionInpaint, MatchesDiffusers) {
 
 // The whole run in bfloat16 against diffusers' pipeline loaded with torch_dtype=torch.bfloat16, from the noise it
 // drew (its posterior noise is drawn in bfloat16, ours in float32 and cast, so the test replays its draw).
-TEST(StableDiffusionInpaint, MatchesDiffusersInBfloat16) {
-  ASSERT_NO_FATAL_FAILURE(oracle_dir());
+InpaintResult bfloat16_run() {
   InpaintOptions options;
   options.dtype = at::kBFloat16;
   StableDiffusionInpaint pipe = StableDiffusionInpaint::load(oracle_dir() / "pipeline", options);
   ReplayNoise noise({reference().at("initial_noise"), reference().at("posterior_noise_bf16")});
-  const InpaintResult result = pipe.run(reference_request(noise, nullptr));
+  InpaintResult result = pipe.run(reference_request(noise, nullptr));
   EXPECT_EQ(noise.consumed(), 2u);
+  return result;
+}
+
+TEST(StableDiffusionInpaint, Bfloat16AsAccurateAsDiffusers) {
+  ASSERT_NO_FATAL_FAILURE(oracle_dir());
+  const InpaintResult result = bfloat16_run();
   // The image is float32 holding the bfloat16 decode's values, so the cast back is exact.
-  test::expect_bfloat16_parity(result.image.to(at::kBFloat16), reference().at("output_bf16"), "image");
-  test::expect_bfloat16_parity(result.latents, reference().at("latents_bf16"), "latents");
+  test::expect_bfloat16_accuracy(result.image.to(at::kBFloat16), reference().at("output_bf16"),
+                                 reference().at("output_bf16_exact"), "image");
+  test::expect_bfloat16_accuracy(result.latents, reference().at("latents_bf16"), reference().at("latents_bf16_exact"),
+                                 "latents");
+}
+
+TEST(StableDiffusionInpaint, Bfloat16MatchesDiffusersOnTheSameKernels) {
+  GENZI_SKIP_UNLESS_SAME_BFLOAT16_KERNELS();
+  ASSERT_NO_FATAL_FAILURE(oracle_dir());
+  const InpaintResult result = bfloat16_run();
+  test::expect_bfloat16_same_kernels(result.image.to(at::kBFloat16), reference().at("output_bf16"), "image");
+  test::expect_bfloat16_same_kernels(result.latents, reference().at("latents_bf16"), "latents");
 }
 
 TEST(StableDiffusionInpaint, MaskChangeReencodesAndDrawsOneMoreNoise) {

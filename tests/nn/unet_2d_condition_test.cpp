@@ -73,7 +73,7 @@ TEST(UnetParity, Sd2StyleLinearProjectionsAndHeadCountList) { expect_parity("sd2
 
 // The odd-sized latent: at the 16² one, sd15's deepest attention has too few products for torch's bfloat16
 // baddbmm to sum in float32 (see unet_oracle.py).
-void expect_unet_bfloat16_parity(const std::string& name) {
+void expect_unet_bfloat16_parity(const std::string& name, bool same_kernels) {
   const fs::path& dir = oracle_dir();
   ASSERT_FALSE(::testing::Test::HasFatalFailure());
   const std::map<std::string, at::Tensor> io = load_safetensors(dir / (name + "_io.safetensors"));
@@ -82,12 +82,25 @@ void expect_unet_bfloat16_parity(const std::string& name) {
   at::NoGradGuard no_grad;
   const at::Tensor out = unet.forward(io.at("sample_odd").to(at::kBFloat16), io.at("timestep"),
                                       io.at("encoder_hidden_states").to(at::kBFloat16));
-  test::expect_bfloat16_parity(out, io.at("out_odd_bf16"), name + " out_odd");
+  if (same_kernels)
+    test::expect_bfloat16_same_kernels(out, io.at("out_odd_bf16"), name + " out_odd");
+  else
+    test::expect_bfloat16_accuracy(out, io.at("out_odd_bf16"), io.at("out_odd_bf16_exact"), name + " out_odd");
 }
 
-TEST(UnetParity, Sd15StyleInBfloat16) { expect_unet_bfloat16_parity("sd15"); }
+TEST(UnetParity, Sd15StyleBfloat16AsAccurateAsDiffusers) { expect_unet_bfloat16_parity("sd15", false); }
 
-TEST(UnetParity, Sd2StyleInBfloat16) { expect_unet_bfloat16_parity("sd2"); }
+TEST(UnetParity, Sd2StyleBfloat16AsAccurateAsDiffusers) { expect_unet_bfloat16_parity("sd2", false); }
+
+TEST(UnetParity, Sd15StyleBfloat16OnTheSameKernels) {
+  GENZI_SKIP_UNLESS_SAME_BFLOAT16_KERNELS();
+  expect_unet_bfloat16_parity("sd15", true);
+}
+
+TEST(UnetParity, Sd2StyleBfloat16OnTheSameKernels) {
+  GENZI_SKIP_UNLESS_SAME_BFLOAT16_KERNELS();
+  expect_unet_bfloat16_parity("sd2", true);
+}
 
 TEST(UnetParity, TimestepEmbeddingPutsCosineFirst) {
   const at::Tensor emb = timestep_embedding(at::tensor({0, 500}, at::kLong), 8, true, 0);

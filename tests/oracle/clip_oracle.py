@@ -8,7 +8,8 @@ Writes tiny random-weight models with the real config fields, saved by save_pret
   OUT_DIR/clip/       CLIPModel, ViT-B/32 structure at tiny widths, with a preprocessor_config.json and the
                       small real-format tokenizer of clip_tokenizer_oracle.py (openai's layout: pad <|endoftext|>)
 and their fixed inputs and outputs (float32) in OUT_DIR/<model>/reference.safetensors; the text models' also
-hold the outputs of the same model cast to bfloat16 (`*_bf16`). The image preprocessing
+hold the outputs of the same model cast to bfloat16 (`*_bf16`) and the float32 outputs of the bfloat16-rounded
+weights (`*_bf16_exact`, what a bfloat16 run approximates; tests/nn/bfloat16_parity.h). The image preprocessing
 is checked on OUT_DIR/image_landscape.png and image_portrait.png: preprocessing.safetensors holds PIL's bicubic
 resizes and CLIPImageProcessor's pixel values at the default (224) and at the tiny model's (64) settings.
 OUT_DIR/clip/score.json is the spec §8.1 score end to end (CLIPTokenizer, CLIPImageProcessor, CLIPModel) of
@@ -74,10 +75,14 @@ def text_model(out, name, seed, hidden_act, layers, hidden, heads, inner, pad):
     with torch.no_grad():
         result = model(input_ids=ids)
         result_bf16 = model.to(torch.bfloat16)(input_ids=ids)
+        # float32 arithmetic on the bfloat16-rounded weights: what both sides' bfloat16 runs approximate.
+        result_exact = model.to(torch.float32)(input_ids=ids)
     save_file({"input_ids": ids, "last_hidden_state": result.last_hidden_state.contiguous(),
                "pooler_output": result.pooler_output.contiguous(),
                "last_hidden_state_bf16": result_bf16.last_hidden_state.contiguous(),
-               "pooler_output_bf16": result_bf16.pooler_output.contiguous()}, str(folder / "reference.safetensors"))
+               "pooler_output_bf16": result_bf16.pooler_output.contiguous(),
+               "last_hidden_state_bf16_exact": result_exact.last_hidden_state.contiguous(),
+               "pooler_output_bf16_exact": result_exact.pooler_output.contiguous()}, str(folder / "reference.safetensors"))
 
 
 def test_image(width, height, seed):

@@ -15,7 +15,8 @@ Writes under DIR:
       count is S*S (forward order), the head-averaged probabilities of the conditional half of the CFG batch;
       output_bf16, latents_bf16, posterior_noise_bf16: the same run with the pipeline loaded with
       torch_dtype=torch.bfloat16 (the latents given as initial_noise cast to bfloat16; diffusers draws the posterior
-      noise in bfloat16), stored as float32.
+      noise in bfloat16), stored as float32; output_bf16_exact, latents_bf16_exact: what that run approximates, its
+      bfloat16-rounded weights, noise and inputs run in float32 (tests/nn/bfloat16_parity.h).
 The run: DPMSolverMultistepScheduler.from_config(pipe.scheduler.config), guidance 7.5, N steps, strength 1.
 """
 import argparse
@@ -127,9 +128,13 @@ def main():
     pipe.unet.set_attn_processor(processors)
 
     posterior_noise = []
+    replayed_noise = []  # when set, the posterior sample uses this noise instead of drawing
     def recording_sample(self, generator=None):
-        sample = randn_tensor(self.mean.shape, generator=generator, device=self.parameters.device,
-                              dtype=self.parameters.dtype)
+        if replayed_noise:
+            sample = replayed_noise[0].to(self.parameters.dtype)
+        else:
+            sample = randn_tensor(self.mean.shape, generator=generator, device=self.parameters.device,
+                                  dtype=self.parameters.dtype)
         posterior_noise.append(sample.clone())
         return self.mean + self.std * sample
     diffusers_vae.DiagonalGaussianDistribution.sample = recording_sample
@@ -140,12 +145,12 @@ def main():
 
     image, mask = inputs()
 
-    def run(pipeline, initial_latents):
+    def run(pipeline, initial_latents, source=image, source_mask=mask):
         """One inpainting from the given latents: its image, its final latents and the one posterior noise it drew."""
         posterior_noise.clear()
         with torch.no_grad():
-            result = pipeline(prompt=args.prompt, negative_prompt=args.negative, image=image,
-                              mask_image=mask[None, None], height=SIZE, width=SIZE, num_inference_steps=args.steps,
+            result = pipeline(prompt=args.prompt, negative_prompt=args.negative, image=source,
+                              mask_image=source_mask[None, None], height=SIZE, width=SIZE, num_inference_steps=args.steps,
                               guidance_scale=7.5, latents=initial_latents, generator=torch.Generator().manual_seed(11),
                               output_type='pt', callback=callback, callback_steps=1).images
         assert len(posterior_noise) == 1, len(posterior_noise)
@@ -170,9 +175,24 @@ def main():
     output_bf16, latents_bf16, posterior_bf16 = run(pipe_bf16, initial_noise.to(torch.bfloat16))
     assert posterior_bf16.dtype == torch.bfloat16
 
+    # What the bfloat16 run approximates: its rounded weights, noise and inputs, run in float32.
+    pipe_exact = StableDiffusionInpaintPipeline.from_pretrained(
+        os.path.join(args.out, 'pipeline'), torch_dtype=torch.bfloat16, safety_checker=None,
+        requires_safety_checker=False)
+    for component in (pipe_exact.unet, pipe_exact.vae, pipe_exact.text_encoder):
+        component.to(torch.float32)
+    use_dpm_solver(pipe_exact)
+    pipe_exact.unet.set_attn_processor(AttnProcessor())
+    replayed_noise.append(posterior_bf16.float())
+    def rounded(t):
+        return t.to(torch.bfloat16).float()
+    output_exact, latents_exact, _ = run(pipe_exact, rounded(initial_noise), rounded(image), rounded(mask))
+    replayed_noise.clear()
+
     save_file({
         'output_bf16': output_bf16.float().contiguous(), 'latents_bf16': latents_bf16.float().contiguous(),
         'posterior_noise_bf16': posterior_bf16.float().contiguous(),
+        'output_bf16_exact': output_exact.float().contiguous(), 'latents_bf16_exact': latents_exact.contiguous(),
         'image': image.contiguous(), 'mask': mask.contiguous(), 'initial_noise': initial_noise.contiguous(),
         'posterior_noise': posterior.contiguous(), 'output': output.float().contiguous(),
         'latents': latents.contiguous(), 'timesteps': pipe.scheduler.timesteps.to(torch.int64).contiguous(),

@@ -17,6 +17,8 @@ writes, for each case NAME in (sd15, sd2):
           autocast), as bfloat16. The odd sizes give every attention product at least 400 multiply-adds per matrix:
           below that, torch 1.13's CPU baddbmm sums bfloat16 in bfloat16 instead of float32 (no SD size is that
           small; genzi always sums in float32).
+      out_odd_bf16_exact: the same bfloat16-rounded weights and inputs run in float32, what both sides' bfloat16
+          runs approximate (tests/nn/bfloat16_parity.h).
 
 sd15: 4 levels (CrossAttnDown ×3 + Down), layers_per_block 2, attention_head_dim one int (a head count),
       1×1-conv projections. sd2: 3 levels, layers_per_block 1, attention_head_dim a list, linear projections,
@@ -95,11 +97,15 @@ def make_case(name, spec, out_dir):
     model_bf16.set_attn_processor(AttnProcessor())
     with torch.no_grad():
         out_odd_bf16 = model_bf16(sample_odd.to(torch.bfloat16), spec["timestep"], text.to(torch.bfloat16)).sample
+        model_exact = copy.deepcopy(model_bf16).to(torch.float32)
+        out_odd_bf16_exact = model_exact(sample_odd.to(torch.bfloat16).float(), spec["timestep"],
+                                         text.to(torch.bfloat16).float()).sample
 
     tensors = {
         "sample": sample, "sample_odd": sample_odd, "encoder_hidden_states": text,
         "timestep": spec["timestep"].clone(), "out": out, "out_odd": out_odd,
         "tokens_side": torch.tensor(side, dtype=torch.int64), "out_odd_bf16": out_odd_bf16.contiguous(),
+        "out_odd_bf16_exact": out_odd_bf16_exact.contiguous(),
     }
     for k, m in enumerate(captured):
         tensors[f"map.{k}"] = m.contiguous()

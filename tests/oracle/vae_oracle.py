@@ -10,7 +10,8 @@
                         decoded = vae.decode(latents / scaling_factor).sample, decoded_mean = decode(mean);
                         and, as bfloat16, the same model cast with .to(torch.bfloat16) on the same inputs cast:
                         mean_bf16, logvar_bf16 (encode(image)), z_bf16 (latents / scaling_factor, cast) and
-                        decoded_bf16 (decode(z_bf16))
+                        decoded_bf16 (decode(z_bf16)); mean_bf16_exact, logvar_bf16_exact and decoded_bf16_exact,
+                        the bfloat16-rounded weights and inputs run in float32 (what a bfloat16 run approximates)
 
 The script checks, and fails otherwise, that diffusers' own sample() with the seeded generator equals mean + std * noise
 for the saved noise, and that the legacy-named folder loads in diffusers (_convert_deprecated_attention_blocks) to
@@ -123,6 +124,11 @@ def make_case(out, name, case):
         scaled = (reference['latents'] / model_bf16.config.scaling_factor).to(torch.bfloat16)
         tensors['z_bf16'] = scaled.contiguous()
         tensors['decoded_bf16'] = model_bf16.decode(scaled).sample.contiguous()
+        model_exact = model_bf16.to(torch.float32)
+        posterior_exact = model_exact.encode(image.to(torch.bfloat16).float()).latent_dist
+        tensors['mean_bf16_exact'] = posterior_exact.mean.contiguous()
+        tensors['logvar_bf16_exact'] = posterior_exact.logvar.contiguous()
+        tensors['decoded_bf16_exact'] = model_exact.decode(scaled.float()).sample.contiguous()
     tensors['image'] = image.contiguous()
     tensors['noise'] = noise.contiguous()
     save_file(tensors, os.path.join(out, name, 'reference.safetensors'))

@@ -44,12 +44,12 @@ const TinyModels& tiny_models() {
 
 json read_json(const fs::path& path) { return json::parse(read_file(path)); }
 
-// The armchair of the shared house (metres, +y up), with everything small enough for tiny models:
+// The armchair of the shipped house (metres, +y up), with everything small enough for tiny models:
 // 128² views (the tiny UNet's 8² cross-attention layers are the ones the dynamic mask reads), two denoising steps,
 // one hypothesis per stage and a short fit. Small views see less of the point's patch: min_ratio is lowered.
 GenerateRequest tiny_real_request(const fs::path& out) {
   GenerateRequest request;
-  request.scene = (test::shared_dir() / "scenes" / "fzk_haus" / "fzk_haus.glb").string();
+  request.scene = (test::scenes_dir() / "fzk_haus" / "fzk_haus.glb").string();
   request.prompt = "sitting in the armchair";
   request.point_file = Eigen::Vector3d(10.84, 0.42, -2.53);
   request.out_dir = out;

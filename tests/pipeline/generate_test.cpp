@@ -1,4 +1,4 @@
-// genzi generate end to end in template mode: plausible geometry on a shared scene, every output loadable,
+// genzi generate end to end in template mode: plausible geometry on a shipped third-party scene, every output loadable,
 // resume after an interruption, refusal of a changed config.
 #include "genzi/pipeline/generate.h"
 
@@ -11,8 +11,10 @@
 #include "genzi/core/npy.h"
 #include "genzi/scene/builtin_room.h"
 #include "genzi/scene/import.h"
+#include "test_blender.h"
 #include "test_browser.h"
 #include "test_errors.h"
+#include "test_gltf_validator.h"
 #include "test_paths.h"
 
 namespace genzi::pipeline {
@@ -41,7 +43,7 @@ Config scene_config() {
 
 json read_json(const fs::path& path) { return json::parse(read_file(path)); }
 
-fs::path house() { return test::shared_dir() / "scenes" / "fzk_haus" / "fzk_haus.glb"; }
+fs::path house() { return test::scenes_dir() / "fzk_haus" / "fzk_haus.glb"; }
 
 // Every file a result promises, present and loadable.
 void expect_loadable_result(const fs::path& result) {
@@ -53,6 +55,8 @@ void expect_loadable_result(const fs::path& result) {
   EXPECT_TRUE(npz.count("betas") && npz.count("body_pose") && npz.count("transl"));
   const scene::Scene glb = scene::load_scene(result / "scene_with_human.glb", {.unit = "m", .up = "y"});
   EXPECT_GT(glb.mesh.num_faces(), 0u);
+  // A real scene and a whole body mesh: what tests/export/scene_glb_test.cpp validates on small stand-ins.
+  test::expect_valid_gltf(result / "scene_with_human.glb", result.parent_path().parent_path());
 }
 
 struct SceneCase {
@@ -95,6 +99,7 @@ void expect_plausible(const SceneCase& c, const std::string& name) {
 
   const fs::path best = request.out_dir / "results" / "rank_00";
   expect_loadable_result(best);
+  test::expect_blender_opens(best, request.out_dir);
   const json metrics = read_json(best / "metrics.json");
   EXPECT_GE(metrics["non_collision"].get<double>(), 0.97) << metrics.dump();
   EXPECT_LE(metrics["min_psi"].get<double>(), 0.02) << "no vertex within 2 cm of the furniture: " << metrics.dump();

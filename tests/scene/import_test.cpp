@@ -20,7 +20,7 @@ namespace fs = std::filesystem;
 using genzi::test::distance_to_surface;
 using genzi::test::write_text;
 
-fs::path shared_scene(const std::string& relative) { return genzi::test::shared_dir() / "scenes" / relative; }
+fs::path shipped_scene(const std::string& relative) { return genzi::test::scenes_dir() / relative; }
 
 // Total area of the triangles facing up (normal within ~25 degrees of +z) whose centroid lies within `tolerance`
 // of height z: how much floor there is at that height.
@@ -56,8 +56,8 @@ void expect_error_naming(const fs::path& path, F&& load, const std::string& what
   }
 }
 
-TEST(SharedScenes, WeightBenchIsCentimetresWithExternalTextures) {
-  const Scene scene = load_scene(shared_scene("weight_bench_set/scene.gltf"));
+TEST(ShippedScenes, WeightBenchIsCentimetresWithExternalTextures) {
+  const Scene scene = load_scene(shipped_scene("weight_bench_set/scene.gltf"));
   const Normalization& n = scene.normalization;
   EXPECT_EQ(scene.format, "gltf");
   EXPECT_EQ(n.unit, "cm") << n.unit_reason;
@@ -86,8 +86,8 @@ TEST(SharedScenes, WeightBenchIsCentimetresWithExternalTextures) {
   EXPECT_TRUE(n.to_world({1.5, 65.1, -50.8}).isApprox(Eigen::Vector3d(0.015, 0.508, 0.651), 1e-9));
 }
 
-TEST(SharedScenes, FzkHausIsMetresYUpWithGroundFloorAtZero) {
-  const Scene scene = load_scene(shared_scene("fzk_haus/fzk_haus.glb"));
+TEST(ShippedScenes, FzkHausIsMetresYUpWithGroundFloorAtZero) {
+  const Scene scene = load_scene(shipped_scene("fzk_haus/fzk_haus.glb"));
   const Normalization& n = scene.normalization;
   EXPECT_EQ(scene.format, "glb");
   EXPECT_EQ(n.unit, "m") << n.unit_reason;
@@ -117,15 +117,15 @@ TEST(SharedScenes, FzkHausIsMetresYUpWithGroundFloorAtZero) {
   EXPECT_GT(floor_area_at(scene.mesh, 2.70, 0.03), 20.0);
 }
 
-TEST(SharedScenes, TempleAndKenneyAreMetres) {
-  const Scene temple = load_scene(shared_scene("japanese_temple/japanese_temple.glb"));
+TEST(ShippedScenes, TempleAndKenneyAreMetres) {
+  const Scene temple = load_scene(shipped_scene("japanese_temple/japanese_temple.glb"));
   EXPECT_EQ(temple.normalization.unit, "m") << temple.normalization.unit_reason;
   EXPECT_EQ(temple.normalization.up, 'y');
   EXPECT_NEAR(temple.world_bounds.extent().z(), 37.38, 0.01);
   EXPECT_GT(floor_area_at(temple.mesh, 2.2, 0.03), 100.0);  // the platform, +-9.5 m in x and z
   expect_on_surface(temple, {0, 2.2, 8.0}, 0.05);
 
-  const Scene kenney = load_scene(shared_scene("kenney_platformer_level/kenney_platformer_level.glb"));
+  const Scene kenney = load_scene(shipped_scene("kenney_platformer_level/kenney_platformer_level.glb"));
   EXPECT_EQ(kenney.normalization.unit, "m") << kenney.normalization.unit_reason;
   EXPECT_EQ(kenney.normalization.up, 'y');
   // All eight materials share one image, models/Textures/colormap.png: it is loaded once.
@@ -138,8 +138,8 @@ TEST(SharedScenes, TempleAndKenneyAreMetres) {
   expect_on_surface(kenney, {-3.12, 2.98, -0.09}, 0.05);  // brick block top
 }
 
-TEST(SharedScenes, OptionsOverrideTheConvention) {
-  const fs::path path = shared_scene("fzk_haus/fzk_haus.glb");
+TEST(ShippedScenes, OptionsOverrideTheConvention) {
+  const fs::path path = shipped_scene("fzk_haus/fzk_haus.glb");
   const Scene as_cm = load_scene(path, {.unit = "cm", .up = "z"});
   EXPECT_EQ(as_cm.normalization.unit, "cm");
   EXPECT_EQ(as_cm.normalization.up, 'z');
@@ -159,8 +159,8 @@ TEST(SharedScenes, OptionsOverrideTheConvention) {
   }
 }
 
-TEST(SharedScenes, InfoJsonDescribesTheNormalisation) {
-  const Scene scene = load_scene(shared_scene("weight_bench_set/scene.gltf"));
+TEST(ShippedScenes, InfoJsonDescribesTheNormalisation) {
+  const Scene scene = load_scene(shipped_scene("weight_bench_set/scene.gltf"));
   const nlohmann::json info = scene_info_json(scene);
   EXPECT_EQ(info["format"], "gltf");
   EXPECT_EQ(info["triangles"], 13820);
@@ -329,7 +329,7 @@ TEST(BadInput, EveryErrorNamesTheFile) {
   const fs::path missing = dir / "missing.glb";
   expect_error_naming(missing, [&] { load_scene(missing); }, "not found");
 
-  const std::string glb = read_file(shared_scene("fzk_haus/fzk_haus.glb"));
+  const std::string glb = read_file(shipped_scene("fzk_haus/fzk_haus.glb"));
   const fs::path truncated = dir / "truncated.glb";
   write_text(truncated, std::string_view(glb).substr(0, glb.size() / 2));
   expect_error_naming(truncated, [&] { load_scene(truncated); }, "cannot import");

@@ -104,11 +104,11 @@ TEST(Normalize, UpGuessOnSyntheticSurfaces) {
   EXPECT_NE(cube.reason.find("what OBJ exporters usually write"), std::string::npos) << cube.reason;
 }
 
-TEST(Normalize, UpGuessOnTheSharedScenesInBothOrientations) {
-  // Each shared scene, without its glTF convention: as imported (+z up) and turned back to +y up.
+TEST(Normalize, UpGuessOnTheShippedScenesInBothOrientations) {
+  // Each shipped scene, without its glTF convention: as imported (+z up) and turned back to +y up.
   for (const char* file : {"fzk_haus/fzk_haus.glb", "weight_bench_set/scene.gltf", "japanese_temple/japanese_temple.glb",
                            "kenney_platformer_level/kenney_platformer_level.glb"}) {
-    const Scene scene = load_scene(genzi::test::shared_dir() / "scenes" / file);
+    const Scene scene = load_scene(genzi::test::scenes_dir() / file);
     const UpChoice z_up = guess_up_axis(scene.mesh, 'x', "no fallback expected");
     EXPECT_EQ(z_up.up, 'z') << file << ": " << z_up.reason;
     const UpChoice y_up = guess_up_axis(as_y_up(scene.mesh), 'x', "no fallback expected");

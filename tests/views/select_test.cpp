@@ -71,9 +71,9 @@ TEST(SelectViews, ProceduralRoomStoolSeat) {
   }
 }
 
-TEST(SelectViews, SharedHouseArmchair) {
-  const auto path = genzi::test::shared_dir() / "scenes" / "fzk_haus" / "fzk_haus.glb";
-  ASSERT_TRUE(std::filesystem::exists(path)) << "shared scene missing: " << path;
+TEST(SelectViews, ShippedHouseArmchair) {
+  const auto path = genzi::test::scenes_dir() / "fzk_haus" / "fzk_haus.glb";
+  ASSERT_TRUE(std::filesystem::exists(path)) << "shipped scene missing: " << path;
   const scene::Scene house = scene::load_scene(path);
   const scene::RayIndex index(house.mesh);
   const ViewOptions options;

@@ -23,12 +23,12 @@ namespace fs = std::filesystem;
 // Runs `genzi views ARGS...`; genzi::Error propagates as it would to main().
 void run(std::vector<std::string> args) { test::run_command(add_views_command, "views", std::move(args)); }
 
-fs::path house() { return genzi::test::shared_dir() / "scenes" / "fzk_haus" / "fzk_haus.glb"; }
+fs::path house() { return genzi::test::scenes_dir() / "fzk_haus" / "fzk_haus.glb"; }
 
 using genzi::test::error_of;
 
 TEST(ViewsCommand, WritesImagesDepthConfigAndViewsJson) {
-  ASSERT_TRUE(fs::exists(house())) << "shared scene missing: " << house();
+  ASSERT_TRUE(fs::exists(house())) << "shipped scene missing: " << house();
   const fs::path out = genzi::test::scratch_dir("views_command") / "armchair";
   run({"--scene", house().string(), "--at", "10.84,0.42,-2.53", "--out", out.string(), "--set", "render.image_size=256",
        "--set", "views.max_views=3"});
@@ -64,7 +64,7 @@ TEST(ViewsCommand, WritesImagesDepthConfigAndViewsJson) {
 }
 
 TEST(ViewsCommand, BadInputFailsClearlyAndWritesNothing) {
-  ASSERT_TRUE(fs::exists(house())) << "shared scene missing: " << house();
+  ASSERT_TRUE(fs::exists(house())) << "shipped scene missing: " << house();
   const fs::path out = genzi::test::scratch_dir("views_command_bad") / "out";
   for (const std::string at : {"10.84,0.42", "10.84;0.42;-2.53", "a,b,c", "1,2,3,4", "1,nan,2", ""}) {
     const std::string message = error_of([&] { run({"--scene", house().string(), "--at", at, "--out", out.string()}); });

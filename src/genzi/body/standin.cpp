@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "genzi/body/model_vertex_order.h"
 #include "genzi/body/standin_blendshapes.h"
 #include "genzi/body/standin_hands.h"
 #include "genzi/body/standin_landmarks.h"
@@ -13,6 +14,7 @@
 #include "genzi/body/standin_skeleton.h"
 #include "genzi/body/standin_skinning.h"
 #include "genzi/body/standin_surface.h"
+#include "genzi/body/vertex_joints.h"
 #include "genzi/core/log.h"
 
 namespace genzi::body {
@@ -20,7 +22,7 @@ namespace {
 
 using namespace standin;
 
-constexpr std::int64_t kStandinVersion = 1;  // the marker's value; bump when the generated body changes
+constexpr std::int64_t kStandinVersion = 2;  // the marker's value; bump when the generated body changes
 
 NdArray floats(std::vector<std::int64_t> shape, const std::vector<float>& values) {
   return NdArray::from_floats(std::move(shape), values);
@@ -34,9 +36,8 @@ NdArray matrix_floats(const Eigen::MatrixXd& m) {  // row-major (C order)
   return floats({m.rows(), m.cols()}, v);
 }
 
-}  // namespace
-
-NpzArchive make_standin_model() {
+// The generated mesh and its arrays, in the order the generator made the vertices.
+NpzArchive generated_model() {
   const BodyShape shape;
   const SurfaceMesh mesh = build_surface(shape);
   const std::int64_t V = static_cast<std::int64_t>(mesh.vertices.size());
@@ -101,6 +102,16 @@ NpzArchive make_standin_model() {
   out["genzi_vertex_joint_ids"] =
       NdArray::from_ints({kVertexJoints}, std::vector<std::int64_t>(vertex_ids.begin(), vertex_ids.end()), DType::i64);
   return out;
+}
+
+}  // namespace
+
+NpzArchive make_standin_model() {
+  const NpzArchive generated = generated_model();
+  // smplx takes its extra joints from SMPL-X's vertex ids: the stand-in's features are moved there.
+  const std::vector<std::int64_t> features = generated.at("genzi_vertex_joint_ids").to_ints();
+  const std::vector<std::int64_t> places(kSmplxVertexJointIds.begin(), kSmplxVertexJointIds.end());
+  return reorder_vertices(generated, order_moving(features, places, kSmplxVertexCount));
 }
 
 void write_standin_model(const std::filesystem::path& npz_path) {

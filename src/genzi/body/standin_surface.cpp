@@ -5,6 +5,8 @@
 #include <cmath>
 
 #include "genzi/body/standin_decimate.h"
+#include "genzi/body/standin_refine.h"
+#include "genzi/body/vertex_joints.h"
 #include "genzi/body/standin_shape.h"
 
 namespace genzi::body::standin {
@@ -57,6 +59,7 @@ SurfaceMesh build_surface(const BodyShape& shape) {
   const auto project = [&shape](const Vector3d& p) { return shape.project(p); };
   relax(mesh, 4, project);
   for (Vector3d& v : mesh.vertices) v = project(v);
+  split_to_vertex_count(mesh, int(kSmplxVertexCount), project);
   return mesh;
 }
 

@@ -8,6 +8,7 @@
 
 namespace genzi::body {
 
+inline constexpr int64_t kSmplxVertexCount = 10475;  // SMPL-X's mesh (and the stand-in's, standin.h)
 inline constexpr int64_t kNumJoints = 55;            // pelvis, 21 body, jaw, 2 eyes, 2 x 15 hand
 inline constexpr int64_t kNumBodyJoints = 21;        // body_pose: joints 1..21
 inline constexpr int64_t kNumHandJoints = 15;

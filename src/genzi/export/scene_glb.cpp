@@ -79,7 +79,12 @@ class PartBuilder {
     for (unsigned i = 0; i < n; ++i) out->mVertices[i] = to_gltf(mesh_.positions[used[i]]);
     if (!mesh_.normals.empty()) {
       out->mNormals = new aiVector3D[n];
-      for (unsigned i = 0; i < n; ++i) out->mNormals[i] = to_gltf(mesh_.normals[used[i]]);
+      // Import leaves (0, 0, 0) where a vertex has no normal (only zero-area faces around it, as in two window
+      // frames of fzk_haus); glTF requires unit normals, and such a vertex shades nothing, so it gets world up.
+      for (unsigned i = 0; i < n; ++i) {
+        const Eigen::Vector3f& normal = mesh_.normals[used[i]];
+        out->mNormals[i] = to_gltf(normal.squaredNorm() > 0 ? normal : Eigen::Vector3f::UnitZ());
+      }
     }
     if (!mesh_.uvs.empty()) {
       // genzi keeps glTF's v-down texture coordinates; Assimp's are v-up and its glTF exporter flips them back.

@@ -28,7 +28,7 @@ list(APPEND GENZI_LIFT_TORCH_SOURCES placement.cpp)
 # --- end placement ---
 
 # --- synthetic ground-truth benchmark ---
-list(APPEND GENZI_LIFT_SOURCES synthetic_poses.cpp synthetic_observations.cpp synthetic_fullsize.cpp)
+list(APPEND GENZI_LIFT_SOURCES synthetic_poses.cpp synthetic_observations.cpp)
 list(APPEND GENZI_LIFT_TORCH_SOURCES synthetic_cases.cpp synthetic_benchmark.cpp)
 # --- end synthetic ground-truth benchmark ---
 
@@ -37,3 +37,7 @@ genzi_module(lift
   TORCH_SOURCES ${GENZI_LIFT_TORCH_SOURCES}
   DEPS genzi_body genzi_scene genzi_views genzi_render genzi_eval
 )
+
+# The benchmark's third-party scenes ship with the repository (data/scenes); the binary finds them there.
+set_source_files_properties(synthetic_benchmark.cpp PROPERTIES
+  COMPILE_DEFINITIONS GENZI_SHIPPED_SCENES_DIR="${PROJECT_SOURCE_DIR}/data/scenes")

@@ -17,7 +17,6 @@
 #include "genzi/eval/pose_error.h"
 #include "genzi/eval/roc.h"
 #include "genzi/lift/fit_setup.h"
-#include "genzi/lift/synthetic_fullsize.h"
 #include "genzi/scene/sdf_torch.h"
 
 namespace genzi::lift {
@@ -94,10 +93,8 @@ body::BodyModel benchmark_body_model(const std::string& body, const Config& conf
   body::BodyModelOptions options;
   options.num_pca_comps = config.integer("lift.num_pca_comps");
   if (body == "standin") return body::BodyModel(body::model_data_from_npz(body::make_standin_model(), "standin"), options);
-  if (body == "fullsize")
-    return body::BodyModel(body::model_data_from_npz(make_fullsize_synthetic_model(), "fullsize synthetic"), options);
   require(std::filesystem::exists(body), "the benchmark's body model file is missing",
-          {.file = body, .field = "--body", .expected = "standin, fullsize or an SMPL-X npz"});
+          {.file = body, .field = "--body", .expected = "standin or an SMPL-X npz"});
   return body::BodyModel::load(body, options);
 }
 
@@ -241,10 +238,7 @@ BenchmarkReport run_lift_benchmark(const Config& config, const BenchmarkOptions&
   return report;
 }
 
-std::filesystem::path default_scenes_dir() {
-  const char* dir = std::getenv("GENZI_SCENES_DIR");
-  return dir && *dir ? std::filesystem::path(dir) : std::filesystem::path("../shared/scenes");
-}
+std::filesystem::path default_scenes_dir() { return GENZI_SHIPPED_SCENES_DIR; }
 
 std::string benchmark_table(const BenchmarkReport& report) {
   std::string text = fmt::format("model: {}\n{:<22} {:>5} {:>8} {:>8} {:>8} {:>8} {:>6} {:>7} {:>7} {:>7}\n", report.model,

@@ -29,7 +29,7 @@ inline constexpr double kTargetOutlierAuc = 0.9;
 inline constexpr double kTargetNonCollision = 0.98;
 
 struct BenchmarkOptions {
-  std::string body = "standin";           // "standin" | "fullsize" | a path to an SMPL-X-layout npz
+  std::string body = "standin";           // "standin" | a path to an SMPL-X-layout npz
   std::vector<std::string> case_filters;  // substrings of case names; empty: every case
   std::filesystem::path scenes_dir;       // the third-party scenes (INDEX.md's folder)
   CorruptionOptions corruption;           // its seed is offset per case and draw (case_corruption_seed)
@@ -95,7 +95,7 @@ struct BenchmarkReport {
   BenchmarkSummary summary;
 };
 
-// "standin", "fullsize" (synthetic_fullsize.h) or an npz path, with lift.num_pca_comps hand components.
+// "standin" (body/standin.h) or an npz path, with lift.num_pca_comps hand components.
 body::BodyModel benchmark_body_model(const std::string& body, const Config& config);
 
 // Fits one case's observations with the config's stage-0 options (learned or fixed view weights) and scores it.
@@ -108,7 +108,7 @@ BenchmarkSummary summarise_cases(const std::vector<CaseResult>& cases);
 
 BenchmarkReport run_lift_benchmark(const Config& config, const BenchmarkOptions& options);
 
-// The scenes folder when none is given: $GENZI_SCENES_DIR, else ../shared/scenes (the checkout's sibling).
+// The scenes folder when none is given: the repository's data/scenes, where the benchmark's scenes ship.
 std::filesystem::path default_scenes_dir();
 
 std::string benchmark_table(const BenchmarkReport& report);  // one line per case and the summary, for terminals

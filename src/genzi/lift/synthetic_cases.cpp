@@ -36,7 +36,7 @@ std::vector<SyntheticCaseSpec> all_specs() {
   specs.push_back(room_case("room_chair_sit", "sit on the chair", "chair_seat", "sit", "stand"));
   specs.push_back(room_case("room_bed_lie", "lie on the bed", "bed_top", "lie_back", "sit", true));
   specs.push_back(room_case("room_stairs_stand", "climb the stairs", "stairs_step1", "stand_stairs", "sit", false, 0.17));
-  // Third-party scenes (../shared/scenes/INDEX.md beside the checkout); points and directions in file coordinates (y up).
+  // Third-party scenes (data/scenes/INDEX.md); points and directions in file coordinates (y up).
   specs.push_back({"fzk_armchair_sit", "sit in the armchair", "fzk_haus/fzk_haus.glb", "sit", {10.84, 0.42, -2.53},
                    {-1, 0, 0}, "stand", 0});
   specs.push_back({"fzk_bed_lie", "lie on the double bed", "fzk_haus/fzk_haus.glb", "lie_back", {8.67, 0.50, -7.67},
@@ -87,7 +87,7 @@ SyntheticCase build_case(const SyntheticCaseSpec& spec, const body::BodyModel& m
     const std::filesystem::path path = scenes_dir / spec.scene;
     require(std::filesystem::exists(path), "a benchmark case's scene file is missing",
             {.file = path.string(), .field = spec.name,
-             .expected = "the shared scenes (--scenes DIR), or --cases naming only the built-in room cases"});
+             .expected = "the shipped scenes (data/scenes, or --scenes DIR), or --cases naming only the built-in room cases"});
     scene = scene::load_scene(path, {.unit = config.text("scene.unit"), .up = config.text("scene.up")});
     c.scene_path = path.string();
   }

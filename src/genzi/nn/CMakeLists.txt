@@ -16,6 +16,11 @@ find_library(GENZI_GOMP_LIBRARY NAMES gomp libgomp.so.1 REQUIRED)
 set(GENZI_NN_DEPS genzi_core "$<LINK_ONLY:${GENZI_GOMP_LIBRARY}>")
 # --- end model folders, weights, layers, attention ---
 
+# --- Hugging Face cache ---
+# Repository ids as model flags, found offline in the local cache (no torch).
+list(APPEND GENZI_NN_SOURCES hf_cache.cpp)
+# --- end Hugging Face cache ---
+
 # --- CLIP tokenizer ---
 # ICU: Unicode categories (\p{L}, \p{N}), NFC and full lower-casing, which std::regex lacks.
 find_package(ICU COMPONENTS uc i18n REQUIRED)
