@@ -244,7 +244,7 @@ SyntheticPose walking() {
   // The rear foot pushing off: its heel a little up (hip + knee + ankle x > 0), the toes down.
   set(pose, kRightHip, 0.30, 0, -0.02);
   set(pose, kRightKnee, 0.05, 0, 0);
-  set(pose, kRightAnkle, -0.25, 0, 0);
+  set(pose, kRightAnkle, -0.22, 0, 0);
   set(pose, kSpine1, 0.05, 0, 0);
   set(pose, kLeftShoulder, 0, 0.25, -1.25);    // left arm back
   set(pose, kRightShoulder, 0, 0.25, 1.25);    // right arm forward
