@@ -4,23 +4,21 @@
 // reads). Debian's blender; scripts/install-deps.sh installs it. No blender fails the calling test, never skips.
 #include <gtest/gtest.h>
 
-#include <cstdlib>
 #include <filesystem>
 #include <string>
 
-#include "genzi/core/atomic_file.h"
 #include "test_paths.h"
+#include "test_shell.h"
 
 namespace genzi::test {
 
 // `result` is a results/rank_NN folder; Blender's output goes to dir/blender-check.log.
 inline void expect_blender_opens(const std::filesystem::path& result, const std::filesystem::path& dir) {
-  const std::filesystem::path log = dir / "blender-check.log";
-  const std::string command = "timeout 300 '" + (source_dir() / "scripts/blender-check.sh").string() + "' '" +
-                              result.string() + "' > '" + log.string() + "' 2>&1";
-  const int status = std::system(command.c_str());
-  EXPECT_EQ(status, 0) << "Blender does not open " << result << " as expected (no blender: scripts/install-deps.sh "
-                       << "installs it):\n" << command << "\n" << (std::filesystem::exists(log) ? read_file(log) : "");
+  const std::string command =
+      "timeout 300 " + quoted((source_dir() / "scripts/blender-check.sh").string()) + " " + quoted(result.string());
+  const ShellRun run = run_logged(command, dir / "blender-check.log");
+  EXPECT_EQ(run.status, 0) << "Blender does not open " << result << " as expected (no blender: scripts/install-deps.sh "
+                           << "installs it):\n" << command << "\n" << run.output;
 }
 
 }  // namespace genzi::test

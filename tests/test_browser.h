@@ -5,22 +5,15 @@
 
 #include <cstdlib>
 #include <filesystem>
-#include <sstream>
 #include <string>
 
 #include "genzi/core/atomic_file.h"
+#include "test_shell.h"
 
 namespace genzi::test {
 
 // The chromium on PATH, or "" when there is none.
-inline std::string find_chromium() {
-  const char* path_env = std::getenv("PATH");
-  std::istringstream dirs(path_env == nullptr ? "/usr/bin" : path_env);
-  for (std::string dir; std::getline(dirs, dir, ':');)
-    for (const char* name : {"chromium", "chromium-browser"})
-      if (!dir.empty() && std::filesystem::exists(std::filesystem::path(dir) / name)) return (std::filesystem::path(dir) / name).string();
-  return "";
-}
+inline std::string find_chromium() { return find_on_path({"chromium", "chromium-browser"}); }
 
 inline std::string file_url(const std::filesystem::path& path) {
   std::string url = "file://";
@@ -30,8 +23,6 @@ inline std::string file_url(const std::filesystem::path& path) {
   }
   return url;
 }
-
-inline std::string quoted(const std::string& text) { return "'" + text + "'"; }
 
 // Runs headless chromium on a page; returns the dumped DOM (after the load event) and, if asked, a screenshot.
 inline std::string run_chromium(const std::string& chromium, const std::filesystem::path& page, const std::filesystem::path& work,

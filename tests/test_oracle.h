@@ -11,6 +11,7 @@
 
 #include "genzi/core/atomic_file.h"
 #include "test_paths.h"
+#include "test_shell.h"
 
 namespace genzi::test {
 
@@ -20,13 +21,11 @@ inline void run_oracle_with(const std::filesystem::path& python, const std::stri
                             const std::filesystem::path& dir) {
   ASSERT_TRUE(std::filesystem::exists(python))
       << "the oracle environment is missing (" << python << "): run scripts/setup-oracles.sh";
-  const std::filesystem::path path = source_dir() / "tests/oracle" / script;
-  const std::filesystem::path log = dir / "oracle.log";
-  std::string command = "HF_HUB_OFFLINE=1 TRANSFORMERS_OFFLINE=1 HF_HOME='";
-  command += (dir / "hf-home").string();
-  command += "' '" + python.string() + "' '" + path.string() + "' " + arguments + " > '" + log.string() + "' 2>&1";
-  const int status = std::system(command.c_str());
-  ASSERT_EQ(status, 0) << command << "\n" << read_file(log);
+  const std::string command = "HF_HUB_OFFLINE=1 TRANSFORMERS_OFFLINE=1 HF_HOME=" + quoted((dir / "hf-home").string()) +
+                              " " + quoted(python.string()) + " " +
+                              quoted((source_dir() / "tests/oracle" / script).string()) + " " + arguments;
+  const ShellRun run = run_logged(command, dir / "oracle.log");
+  ASSERT_EQ(run.status, 0) << command << "\n" << run.output;
 }
 
 #ifdef GENZI_ORACLE_PYTHON

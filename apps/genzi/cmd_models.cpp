@@ -29,11 +29,7 @@ void run_check(const CheckArgs& args) {
   // The JSON report is written for failing folders too: it is the machine-readable list of what is wrong.
   if (!args.json_file.empty()) {
     nlohmann::json json = genzi::nn::report_json(report);
-    if (model.from_hf_cache()) {
-      json["repo_id"] = model.repo_id;
-      json["revision"] = model.revision;
-      json["commit"] = model.commit;
-    }
+    genzi::nn::record_cache_source(model, json);
     genzi::write_file_atomically(args.json_file, json.dump(2) + "\n");
   }
   if (!report.ok()) {

@@ -190,10 +190,7 @@ void run_pose2d(const Pose2dArgs& args) {
   // The format's own writer keeps the keypoints exactly as `genzi fit` reads them; the record joins them. The
   // first pass goes to a side file, so `out` never exists without its record.
   nlohmann::json description = estimator->describe();
-  if (model.from_hf_cache()) {  // describe() names the snapshot folder; the id is what a user would pass again
-    description["repo_id"] = model.repo_id;
-    description["revision"] = model.revision;
-  }
+  nn::record_cache_source(model, description);  // describe() names the snapshot folder, not the id
   const fs::path plain = out.string() + ".keypoints-only";
   write_keypoints_json(plain, file);
   nlohmann::json root = nlohmann::json::parse(read_file(plain));

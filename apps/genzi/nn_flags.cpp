@@ -29,12 +29,7 @@ nn::InpaintOptions inpaint_options(const ModelFlags& flags) {
 nlohmann::json model_record(const nn::ModelLocation& model, const ModelFlags& flags) {
   nlohmann::json record = {{"folder", model.path.string()}, {"kind", nn::check_model_folder(model.path).kind},
                            {"dtype", flags.dtype}, {"device", flags.device}, {"variant", flags.variant}};
-  // The snapshot folder alone names a commit; the id says which repository a later run should ask for again.
-  if (model.from_hf_cache()) {
-    record["repo_id"] = model.repo_id;
-    record["revision"] = model.revision;
-    record["commit"] = model.commit;
-  }
+  nn::record_cache_source(model, record);
   return record;
 }
 

@@ -6,12 +6,11 @@ set(GENZI_BODY_TEST_SOURCES
 )
 set(GENZI_BODY_TEST_TORCH_SOURCES
   rotations_test.cpp kinematic_chain_test.cpp skinning_weights_test.cpp lbs_test.cpp model_data_test.cpp body_model_test.cpp export_test.cpp parity_test.cpp
-  model_vertex_order_test.cpp
 )
 # --- end SMPL-X body model ---
 
 # --- stand-in body generator ---
-list(APPEND GENZI_BODY_TEST_SOURCES standin_test.cpp)
+list(APPEND GENZI_BODY_TEST_SOURCES standin_test.cpp standin_vertex_order_test.cpp)
 # genzi_standin_render OUT_DIR: the six posed renders in docs/standin/ (not run by ctest).
 add_executable(genzi_standin_render standin_render.cpp)
 target_link_libraries(genzi_standin_render PRIVATE genzi_body genzi_render opencv_core opencv_imgproc)

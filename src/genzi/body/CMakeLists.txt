@@ -13,7 +13,7 @@ set(GENZI_BODY_TORCH_SOURCES
 list(APPEND GENZI_BODY_SOURCES
   standin.cpp standin_skeleton.cpp standin_shape.cpp standin_mesher.cpp standin_decimate.cpp
   standin_surface.cpp standin_skinning.cpp standin_regressor.cpp standin_blendshapes.cpp
-  standin_landmarks.cpp standin_hands.cpp standin_refine.cpp model_vertex_order.cpp
+  standin_landmarks.cpp standin_hands.cpp standin_refine.cpp standin_vertex_order.cpp
 )
 # --- end stand-in body generator ---
 

@@ -5,7 +5,6 @@
 #include <string>
 #include <vector>
 
-#include "genzi/body/model_vertex_order.h"
 #include "genzi/body/standin_blendshapes.h"
 #include "genzi/body/standin_hands.h"
 #include "genzi/body/standin_landmarks.h"
@@ -14,6 +13,7 @@
 #include "genzi/body/standin_skeleton.h"
 #include "genzi/body/standin_skinning.h"
 #include "genzi/body/standin_surface.h"
+#include "genzi/body/standin_vertex_order.h"
 #include "genzi/body/vertex_joints.h"
 #include "genzi/core/log.h"
 
@@ -36,21 +36,31 @@ NdArray matrix_floats(const Eigen::MatrixXd& m) {  // row-major (C order)
   return floats({m.rows(), m.cols()}, v);
 }
 
-// The generated mesh and its arrays, in the order the generator made the vertices.
-NpzArchive generated_model() {
+}  // namespace
+
+NpzArchive make_standin_model() {
   const BodyShape shape;
-  const SurfaceMesh mesh = build_surface(shape);
+  SurfaceMesh mesh = build_surface(shape);
   const std::int64_t V = static_cast<std::int64_t>(mesh.vertices.size());
   const std::int64_t F = static_cast<std::int64_t>(mesh.faces.size());
 
   std::vector<int> parts;
   parts.reserve(mesh.vertices.size());
   for (const Eigen::Vector3d& v : mesh.vertices) parts.push_back(shape.part_at(v));
+  // smplx takes its extra joints from SMPL-X's vertex ids: the features are renumbered there before anything is
+  // computed per vertex.
+  {
+    const auto features = vertex_joint_ids(mesh, parts);
+    const std::vector<int> order = order_moving(std::vector<int>(features.begin(), features.end()),
+                                                std::vector<int>(kSmplxVertexJointIds.begin(), kSmplxVertexJointIds.end()),
+                                                int(V));
+    reorder_vertices(mesh, order);
+    parts = reordered(parts, order);
+  }
   const Eigen::MatrixXd weights = skinning_weights(mesh, parts);
   const Eigen::MatrixXd regressor = joint_regressor(mesh.vertices, rest_skeleton().joints);
   const auto directions = shape_directions(shape, mesh, weights);
   const FaceLandmarks landmarks = face_landmarks(shape, mesh, parts);
-  const auto vertex_ids = vertex_joint_ids(mesh, parts);
 
   NpzArchive out;
   std::vector<float> v_template;
@@ -99,19 +109,9 @@ NpzArchive generated_model() {
 
   const std::vector<std::int64_t> marker = {kStandinVersion};
   out["genzi_standin"] = NdArray::from_ints({1}, marker, DType::u8);
-  out["genzi_vertex_joint_ids"] =
-      NdArray::from_ints({kVertexJoints}, std::vector<std::int64_t>(vertex_ids.begin(), vertex_ids.end()), DType::i64);
+  out["genzi_vertex_joint_ids"] = NdArray::from_ints(
+      {kVertexJoints}, std::vector<std::int64_t>(kSmplxVertexJointIds.begin(), kSmplxVertexJointIds.end()), DType::i64);
   return out;
-}
-
-}  // namespace
-
-NpzArchive make_standin_model() {
-  const NpzArchive generated = generated_model();
-  // smplx takes its extra joints from SMPL-X's vertex ids: the stand-in's features are moved there.
-  const std::vector<std::int64_t> features = generated.at("genzi_vertex_joint_ids").to_ints();
-  const std::vector<std::int64_t> places(kSmplxVertexJointIds.begin(), kSmplxVertexJointIds.end());
-  return reorder_vertices(generated, order_moving(features, places, kSmplxVertexCount));
 }
 
 void write_standin_model(const std::filesystem::path& npz_path) {

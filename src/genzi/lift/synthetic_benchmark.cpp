@@ -174,7 +174,7 @@ CaseResult run_draw(const SyntheticCase& c, const std::vector<geometry::Camera>&
   r.draw = place.draw;
   r.seed = corruption.seed;
   r.prompt = spec.prompt;
-  r.scene = c.scene_path;
+  r.scene = spec.scene;  // as the case table names it, so results do not hold one machine's paths
   r.pose = spec.pose;
   r.unit = c.unit;
   r.metres_per_unit = c.metres_per_unit;

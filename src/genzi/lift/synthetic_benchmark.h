@@ -55,7 +55,8 @@ struct FitScore {
 };
 
 struct CaseResult {
-  std::string name, prompt, scene, pose, unit;
+  std::string name, prompt, pose, unit;
+  std::string scene;                  // as the case table names it: a file under the scenes folder, or builtin:room
   int draw = 0;                       // which corruption draw of the case (BenchmarkOptions::draws)
   std::uint64_t seed = 0;             // its corruption seed
   double metres_per_unit = 1;

@@ -82,14 +82,12 @@ SyntheticCase build_case(const SyntheticCaseSpec& spec, const body::BodyModel& m
   scene::Scene scene;
   if (spec.scene == kBuiltinRoomScene) {
     scene = scene::make_builtin_room();
-    c.scene_path = kBuiltinRoomScene;
   } else {
     const std::filesystem::path path = scenes_dir / spec.scene;
     require(std::filesystem::exists(path), "a benchmark case's scene file is missing",
             {.file = path.string(), .field = spec.name,
              .expected = "the shipped scenes (data/scenes, or --scenes DIR), or --cases naming only the built-in room cases"});
     scene = scene::load_scene(path, {.unit = config.text("scene.unit"), .up = config.text("scene.up")});
-    c.scene_path = path.string();
   }
   c.unit = scene.normalization.unit;
   c.metres_per_unit = scene.normalization.metres_per_unit;

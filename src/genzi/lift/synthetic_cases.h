@@ -44,7 +44,6 @@ std::vector<SyntheticCaseSpec> select_case_specs(const std::vector<std::string>&
 
 struct SyntheticCase {
   SyntheticCaseSpec spec;
-  std::string scene_path;   // what was loaded ("builtin:room" for the built-in room)
   std::string unit;         // what load_scene chose, with its reason
   double metres_per_unit = 1;
   std::string unit_reason;

@@ -151,6 +151,13 @@ ModelLocation locate_model(const std::string& given, const std::string& flag) {
   return location;
 }
 
+void record_cache_source(const ModelLocation& model, nlohmann::json& record) {
+  if (!model.from_hf_cache()) return;
+  record["repo_id"] = model.repo_id;
+  record["revision"] = model.revision;
+  record["commit"] = model.commit;
+}
+
 fs::path resolve_model_location(const std::string& given, const std::string& flag) {
   return locate_model(given, flag).path;
 }

@@ -6,6 +6,7 @@
 // <cache>/models--<org>--<name>/refs/<revision>     a commit hash
 // <cache>/models--<org>--<name>/snapshots/<commit>/  the repository's files (symlinks into ../../blobs/)
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <string>
 
 namespace genzi::nn {
@@ -35,6 +36,10 @@ struct ModelLocation {
 // as @<commit>; the snapshot it resolved to is logged. Errors name `flag`, the folder searched, the cache and the
 // `huggingface-cli download` command. An empty value stays empty (an optional flag not given).
 ModelLocation locate_model(const std::string& given, const std::string& flag);
+
+// Adds "repo_id", "revision" and "commit" to a run record when the model came from the cache: the snapshot folder
+// names only a commit, the id says which repository a later run should ask for again. A local path adds nothing.
+void record_cache_source(const ModelLocation& model, nlohmann::json& record);
 
 // locate_model(given, flag).path, for callers that need no record of where it came from.
 std::filesystem::path resolve_model_location(const std::string& given, const std::string& flag);
